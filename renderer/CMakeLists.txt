@@ -1,0 +1,12 @@
+# focal_renderer: math, data, sampling, integration, threading. GLM + TBB + the standard library
+# only (no ImGui, GL, ITK, JSON or file IO): a target that does not link them cannot include them.
+add_library(focal_renderer STATIC
+    check.cpp
+    volume.cpp
+    synthetic/phantom.cpp
+    synthetic/analytic_volumes.cpp
+)
+target_include_directories(focal_renderer PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(focal_renderer PUBLIC glm::glm TBB::tbb PRIVATE focal_warnings_numeric)
+# GLM: radians everywhere, and no implicit experimental extensions beyond those we name.
+target_compile_definitions(focal_renderer PUBLIC GLM_FORCE_XYZW_ONLY GLM_ENABLE_EXPERIMENTAL)

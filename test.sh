@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# ./test.sh: install what is missing, build Release into build/ and run the whole ctest suite; then
+# build with AddressSanitizer + UBSan into build-asan/ and run every label but `gui` again.
+# -Werror is on when CI=true. Prints the wall time of each phase.
+set -euo pipefail
+cd "$(dirname "$0")"
+jobs=$(nproc)
+phase_start=$SECONDS
+phase() { echo "== $1: $((SECONDS - phase_start)) s"; phase_start=$SECONDS; }
+
+scripts/setup.sh build Release
+phase "set-up and Release build"
+(cd build && ctest --output-on-failure --parallel "$jobs" --timeout 600)
+phase "tests (Release)"
+
+scripts/setup.sh build-asan RelWithDebInfo -DFOCAL_SANITIZE=ON -DFOCAL_BUILD_BENCH=OFF
+phase "ASan + UBSan build"
+export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1
+export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+(cd build-asan && ctest --output-on-failure --parallel "$jobs" --timeout 900 -LE gui)
+phase "tests (ASan + UBSan, all labels but gui)"

@@ -7,10 +7,54 @@ find_package(CLI11 REQUIRED)
 add_library(focal_cli STATIC
     cli/cli_common.cpp
     cli/info_command.cpp
+    cli/features_command.cpp
     cli/convert_command.cpp
+    cli/render_command.cpp
+    cli/compare_command.cpp
 )
 target_include_directories(focal_cli PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(focal_cli PUBLIC focal_io focal_renderer CLI11::CLI11 PRIVATE focal_warnings)
 
+# focal_app_core: the workbench's testable logic (AppState, undo, camera controller, slice <-> world,
+# scripts, background loading); no ImGui or GL. focal_gui: the ImGui/GLFW/GL workbench itself.
+add_library(focal_app_core STATIC
+    core/app_state.cpp
+    core/orbit_controller.cpp
+    core/slice_view_math.cpp
+    core/script.cpp
+    core/settings_keys.cpp
+    core/load_task.cpp
+    core/render_service.cpp
+    core/slice_overlay.cpp
+)
+target_include_directories(focal_app_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(focal_app_core PUBLIC focal_io focal_renderer PRIVATE focal_warnings)
+
+if(FOCAL_BUILD_GUI)
+    find_package(PkgConfig REQUIRED)
+    pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
+    pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
+    pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+    find_package(glfw3 3.3 REQUIRED)
+    add_library(focal_gui STATIC
+        gui/workbench.cpp
+        gui/gl_texture.cpp
+        gui/screenshot.cpp
+        gui/imgui_helpers.cpp
+        gui/slice_view.cpp
+        gui/viewport.cpp
+        gui/data_panel.cpp
+        gui/slice_panel.cpp
+        gui/view_panel.cpp
+    )
+    target_link_libraries(focal_gui
+        PUBLIC focal_app_core
+        PRIVATE PkgConfig::IMGUI PkgConfig::EPOXY PkgConfig::STB glfw ${CMAKE_DL_LIBS} focal_warnings)
+endif()
+
 add_executable(focal main.cpp)
 target_link_libraries(focal PRIVATE focal_cli focal_warnings)
+if(FOCAL_BUILD_GUI)
+    target_link_libraries(focal PRIVATE focal_gui)
+    target_compile_definitions(focal PRIVATE FOCAL_HAVE_GUI=1)
+endif()

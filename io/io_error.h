@@ -11,7 +11,8 @@ namespace focal::io {
 class IoError : public std::runtime_error {
 public:
     IoError(std::string path, std::string problem)
-        : std::runtime_error(path + ": " + problem), m_path(std::move(path)),
+        : std::runtime_error(path + ": " + problem),
+          m_path(std::move(path)),
           m_problem(std::move(problem)) {}
     const std::string& path() const { return m_path; }
     const std::string& problem() const { return m_problem; }

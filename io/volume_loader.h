@@ -1,6 +1,7 @@
 // Public loading API: DICOM series / single DICOM, NRRD + NHDR, NIfTI, MetaImage, and the word
-// `phantom[:WxHxD]`, all into our own Volume (METHOD §0 frames and units). No ITK type appears here.
-// Every failure is an IoError naming the file and the problem; cancellation throws focal::Cancelled.
+// `phantom[:WxHxD]`, all into our own Volume (METHOD §0 frames and units). No ITK type appears
+// here. Every failure is an IoError naming the file and the problem; cancellation throws
+// focal::Cancelled.
 #pragma once
 
 #include <string>
@@ -38,9 +39,15 @@ std::vector<SeriesInfo> listDicomSeries(const std::string& directory);
 
 // Loads a label / mask volume for object colours; refuses it (IoError with the numbers) when its
 // geometry differs from `ct` by more than 0.01 voxel.
-VolumePtr loadLabelVolume(const std::string& path, const Volume& ct, const LoadOptions& options = {});
+VolumePtr loadLabelVolume(const std::string& path, const Volume& ct,
+                          const LoadOptions& options = {});
 
 // Writes any volume as NRRD (gzip) with its geometry, through ITK.
 void writeNrrd(const Volume& volume, const std::string& path);
+
+// Test seam: the function io calls to check that a user file can be opened (default ::open).
+// Tests run as root, where chmod 000 proves nothing; they inject EACCES here instead.
+using OpenFunction = int (*)(const char* path, int flags);
+OpenFunction setOpenFunctionForTesting(OpenFunction open);  // returns the previous one
 
 }  // namespace focal::io

@@ -5,6 +5,18 @@ add_library(focal_renderer STATIC
     volume.cpp
     synthetic/phantom.cpp
     synthetic/analytic_volumes.cpp
+    camera.cpp
+    focal_shape.cpp
+    transfer_function.cpp
+    image.cpp
+    image_metrics.cpp
+    gradient.cpp
+    smoothing.cpp
+    boundary_mask.cpp
+    feature_volumes.cpp
+    brick_grid.cpp
+    slice_sampler.cpp
+    render_settings.cpp segments.cpp cpu_renderer.cpp modes/modes.cpp modes/dvr.cpp modes/boundary.cpp modes/dmip.cpp modes/iso.cpp modes/mip.cpp modes/debug.cpp
 )
 target_include_directories(focal_renderer PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(focal_renderer PUBLIC glm::glm TBB::tbb PRIVATE focal_warnings_numeric)

@@ -7,11 +7,11 @@ namespace focal::detail {
 [[noreturn]] void checkFailed(const char* expr, const char* file, int line, const char* message);
 }  // namespace focal::detail
 
-#define FOCAL_CHECK(expr, message)                                          \
-    do {                                                                    \
-        if (!(expr)) {                                                      \
+#define FOCAL_CHECK(expr, message)                                            \
+    do {                                                                      \
+        if (!(expr)) {                                                        \
             ::focal::detail::checkFailed(#expr, __FILE__, __LINE__, message); \
-        }                                                                   \
+        }                                                                     \
     } while (false)
 
 #ifdef NDEBUG

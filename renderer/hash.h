@@ -1,6 +1,6 @@
-// Deterministic per-pixel hash for jitter (METHOD §1): j = (lowbias32(x + W*y + seed*W*H) >> 8) * 2^-24.
-// x, y are absolute pixel coordinates, never tile-local, so the picture does not depend on tiling.
-// The same function (and constants) is used by the CPU renderer and any GPU backend.
+// Deterministic per-pixel hash for jitter (METHOD §1): j = (lowbias32(x + W*y + seed*W*H) >> 8) *
+// 2^-24. x, y are absolute pixel coordinates, never tile-local, so the picture does not depend on
+// tiling. The same function (and constants) is used by the CPU renderer and any GPU backend.
 #pragma once
 
 #include <cstdint>

@@ -3,10 +3,10 @@
 // Transforms are named aFromB (worldFromIndex, indexFromWorld).
 #pragma once
 
-#include <glm/glm.hpp>
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <glm/glm.hpp>
 #include <limits>
 
 namespace focal {

@@ -1,6 +1,7 @@
 // Progress reporting and cooperative cancellation for long stages (loading, feature extraction).
 // A plain callback, no UI type: the CLI draws a bar, the GUI a progress widget.
-// A stage calls report() at least every ~50 ms of work and stops with Cancelled when it returns false.
+// A stage calls report() at least every ~50 ms of work and stops with Cancelled when it returns
+// false.
 #pragma once
 
 #include <functional>
@@ -12,7 +13,8 @@ namespace focal {
 // Returns false to ask the stage to stop. fraction is in [0, 1]; stage names what runs.
 using ProgressCallback = std::function<bool(double fraction, const std::string& stage)>;
 
-// Thrown by a stage that was cancelled through its ProgressCallback; everything it allocated is freed.
+// Thrown by a stage that was cancelled through its ProgressCallback; everything it allocated is
+// freed.
 class Cancelled : public std::runtime_error {
 public:
     Cancelled() : std::runtime_error("cancelled") {}

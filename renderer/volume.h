@@ -28,9 +28,9 @@ struct VolumeInfo {
     std::string modality;     // "CT", "MR", ... or empty
     std::string description;  // short: format, series description, source name
     std::string valueUnit = "HU";
-    std::vector<std::string> warnings;     // tilt, spacing groups, NaN replacement, ...
-    std::uint64_t nonFiniteReplaced = 0;   // NaN/Inf voxels replaced on load
-    double windowCenter = 0.0;             // from the header, 0/0 when absent
+    std::vector<std::string> warnings;    // tilt, spacing groups, NaN replacement, ...
+    std::uint64_t nonFiniteReplaced = 0;  // NaN/Inf voxels replaced on load
+    double windowCenter = 0.0;            // from the header, 0/0 when absent
     double windowWidth = 0.0;
 };
 
@@ -54,8 +54,8 @@ public:
     // A = D * diag(s); worldFromIndex = [A | o].
     const dmat4& worldFromIndex() const { return m_worldFromIndex; }
     const dmat4& indexFromWorld() const { return m_indexFromWorld; }
-    const dmat3& worldFromIndexLinear() const { return m_A; }       // A
-    const dmat3& indexFromWorldLinear() const { return m_Ainv; }    // A^-1
+    const dmat3& worldFromIndexLinear() const { return m_A; }     // A
+    const dmat3& indexFromWorldLinear() const { return m_Ainv; }  // A^-1
     dvec3 worldFromIndex(const dvec3& index) const;
     dvec3 indexFromWorld(const dvec3& world) const;
 
@@ -92,7 +92,8 @@ public:
     // Range of the finite voxel values.
     float minValue() const { return m_min; }
     float maxValue() const { return m_max; }
-    // 64-bit hash of geometry + voxels: the cache key for derived data and the sidecar's content id.
+    // 64-bit hash of geometry + voxels: the cache key for derived data and the sidecar's content
+    // id.
     std::uint64_t contentHash() const { return m_hash; }
 
 private:

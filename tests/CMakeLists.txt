@@ -24,4 +24,33 @@ endfunction()
 focal_add_gtest(renderer_tests unit 120
     renderer/volume_test.cpp
     renderer/analytic_volumes_test.cpp
+    renderer/camera_test.cpp
+    renderer/transfer_function_test.cpp
+    renderer/image_metrics_test.cpp
+    renderer/gradient_test.cpp
+    renderer/boundary_mask_test.cpp
+    renderer/feature_volumes_test.cpp
+    renderer/brick_grid_test.cpp
+    renderer/phantom_test.cpp
+    renderer/focal_shape_test.cpp
     LIBS focal_renderer)
+focal_add_gtest(render_tests unit 300 renderer/compositing_test.cpp renderer/ray_lattice_test.cpp renderer/modes_test.cpp renderer/cpu_renderer_test.cpp renderer/skipping_test.cpp LIBS focal_renderer)
+focal_add_gtest(golden_tests unit 300 renderer/golden_test.cpp LIBS focal_io focal_renderer)
+target_compile_definitions(golden_tests PRIVATE FOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_subdirectory(io)
+if(FOCAL_BUILD_BENCH)
+    add_subdirectory(bench)
+endif()
+focal_add_gtest(data_tests data 300 data/real_data_load_test.cpp data/features_data_test.cpp LIBS focal_io)
+focal_add_gtest(app_tests unit 120 app/slice_mapping_test.cpp app/orbit_controller_test.cpp app/undo_script_test.cpp app/app_state_test.cpp LIBS focal_app_core)
+focal_add_gtest(compare_tests unit 120 app/compare_command_test.cpp LIBS focal_cli)
+if(FOCAL_BUILD_GUI)  # scripted workbench runs in a real window under xvfb-run (label gui)
+    find_package(PkgConfig REQUIRED)
+    pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+    add_executable(gui_tests app/gui_script_test.cpp)
+    target_link_libraries(gui_tests PRIVATE focal_test_util GTest::gtest_main PkgConfig::STB focal_warnings)
+    target_compile_definitions(gui_tests PRIVATE FOCAL_BINARY="$<TARGET_FILE:focal>")
+    add_dependencies(gui_tests focal)
+    add_test(NAME gui_script COMMAND gui_tests)
+    set_tests_properties(gui_script PROPERTIES LABELS gui TIMEOUT 180 RESOURCE_LOCK xvfb)
+endif()

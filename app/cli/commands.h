@@ -8,6 +8,9 @@
 namespace focal::cli {
 
 void addInfoCommand(CLI::App& app, int& exitCode);
+void addFeaturesCommand(CLI::App& app, int& exitCode);
 void addConvertCommand(CLI::App& app, int& exitCode);
+void addRenderCommand(CLI::App& app, int& exitCode);
+void addCompareCommand(CLI::App& app, int& exitCode);
 
 }  // namespace focal::cli

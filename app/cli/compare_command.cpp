@@ -1,0 +1,258 @@
+// `focal compare A.json B.json --volume V --out DIR`: renders both presets on one volume and writes
+// them, a signed difference (PFM), a viewable difference and a side-by-side PNG, and metrics.json
+// (METHOD §4: RMSE, max, PSNR, SSIM, alpha error over covered pixels; ms = median render()).
+#include <tbb/global_control.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "app/cli/cli_common.h"
+#include "app/cli/commands.h"
+#include "io/image_io.h"
+#include "io/preset_io.h"
+#include "renderer/brick_grid.h"
+#include "renderer/cpu_renderer.h"
+#include "renderer/feature_volumes.h"
+#include "renderer/image_metrics.h"
+
+namespace focal::cli {
+namespace {
+
+struct CompareOptions {
+    std::string presetA;
+    std::string presetB;
+    std::string volume;
+    std::string labels;
+    std::string out;
+    std::string size;
+    std::vector<std::string> setA;
+    std::vector<std::string> setB;
+    int repeat = 3;
+    int threads = 0;
+    float gain = 10.0f;
+};
+
+std::string jsonNumber(double v) {
+    if (!std::isfinite(v)) {
+        return "null";  // PSNR of identical images is +inf
+    }
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.9g", v);
+    return buf;
+}
+
+std::string jsonString(const std::string& s) {
+    std::string out = "\"";
+    for (char c : s) {
+        if (c == '"' || c == '\\') {
+            out += '\\';
+            out += c;
+        } else if (static_cast<unsigned char>(c) < 0x20) {
+            char buf[8];
+            std::snprintf(buf, sizeof buf, "\\u%04x", static_cast<unsigned>(c));
+            out += buf;
+        } else {
+            out += c;
+        }
+    }
+    return out + "\"";
+}
+
+struct Rendered {
+    io::Preset preset;
+    Image image;
+    double medianMs = 0.0;
+    FrameStats stats;
+};
+
+// One preset on the volume, as `focal render` does it: features and bricks as the settings need,
+// camera and shape resolved relative to the volume centre, median of `repeat` render() calls.
+Rendered renderPreset(const std::string& path, const std::vector<std::string>& overrides,
+                      const VolumePtr& volume, const Volume* labels, int width, int height,
+                      int repeat) {
+    io::PresetLoad loaded = io::loadPreset(path, overrides);
+    for (const std::string& w : loaded.warnings) {
+        std::fprintf(stderr, "focal: warning: %s\n", w.c_str());
+    }
+    Rendered r;
+    r.preset = loaded.preset;
+    io::Preset& p = r.preset;
+    RenderSettings& s = p.settings;
+    for (const std::string& w : s.validate()) {
+        std::fprintf(stderr, "focal: warning: %s (%s)\n", w.c_str(), path.c_str());
+    }
+    const FeatureRequest req = requiredFeatures(s);
+    FeatureVolumesPtr features;
+    if (req.mask || req.gradient || s.debug == DebugView::GradientMagnitude || s.skip.bricks) {
+        features = FeatureVolumes::build(volume, FeatureSettings{}, req, terminalProgress());
+    }
+    BrickGrid bricks;
+    if (s.skip.bricks) {
+        bricks = BrickGrid::build(*volume, features.get(), s.skip.brickSize);
+    }
+    const Camera camera =
+        io::resolveCamera(p, *volume, static_cast<double>(width) / static_cast<double>(height));
+    std::optional<FocalShape> shape;
+    if (p.focalShape) {
+        shape = io::resolveFocalShape(*p.focalShape, *volume);
+    }
+    const TfLut contextLut(p.contextTf);
+    const TfLut focalLut(p.focalTf);
+    RenderInputs in;
+    in.volume = volume.get();
+    in.camera = &camera;
+    in.features = features.get();
+    in.bricks = bricks.empty() ? nullptr : &bricks;
+    in.contextTf = &p.contextTf;
+    in.focalTf = &p.focalTf;
+    in.contextLut = &contextLut;
+    in.focalLut = &focalLut;
+    in.labels = labels;
+    in.focalShape = shape ? &*shape : nullptr;
+    CpuRenderer renderer;
+    r.image = Image(width, height);
+    std::vector<double> ms;
+    for (int i = 0; i < std::max(1, repeat); ++i) {
+        renderer.render(in, s, r.image, r.stats);
+        ms.push_back(r.stats.frameMs);
+    }
+    std::sort(ms.begin(), ms.end());
+    r.medianMs = ms[ms.size() / 2];
+    return r;
+}
+
+// A | B | difference, each composited as its PNG would be.
+io::Rgba8Image sideBySide(const Rendered& a, const Rendered& b, const Image& diff) {
+    const int w = a.image.width();
+    const int h = a.image.height();
+    const std::vector<std::uint8_t> pa = a.image.toRgba8(a.preset.image.background);
+    const std::vector<std::uint8_t> pb = b.image.toRgba8(b.preset.image.background);
+    const std::vector<std::uint8_t> pd = diff.toRgba8();
+    io::Rgba8Image out;
+    out.width = 3 * w;
+    out.height = h;
+    out.pixels.resize(static_cast<std::size_t>(out.width) * static_cast<std::size_t>(h) * 4u);
+    const auto row = static_cast<std::size_t>(w) * 4u;
+    for (int y = 0; y < h; ++y) {
+        const auto src = static_cast<std::size_t>(y) * row;
+        const auto dst = static_cast<std::size_t>(y) * 3u * row;
+        std::copy_n(pa.begin() + static_cast<std::ptrdiff_t>(src), row,
+                    out.pixels.begin() + static_cast<std::ptrdiff_t>(dst));
+        std::copy_n(pb.begin() + static_cast<std::ptrdiff_t>(src), row,
+                    out.pixels.begin() + static_cast<std::ptrdiff_t>(dst + row));
+        std::copy_n(pd.begin() + static_cast<std::ptrdiff_t>(src), row,
+                    out.pixels.begin() + static_cast<std::ptrdiff_t>(dst + 2u * row));
+    }
+    return out;
+}
+
+int runCompare(const CompareOptions& o) {
+    std::optional<tbb::global_control> threads;
+    if (o.threads > 0) {
+        threads.emplace(tbb::global_control::max_allowed_parallelism,
+                        static_cast<std::size_t>(o.threads));
+    }
+    const std::filesystem::path dir(o.out);
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    if (ec) {
+        throw io::IoError(o.out, "cannot create the output directory: " + ec.message());
+    }
+    io::LoadOptions lo;
+    lo.progress = terminalProgress();
+    const VolumePtr volume = io::loadVolume(o.volume, lo);
+    VolumePtr labels;
+    if (!o.labels.empty()) {
+        labels = io::loadLabelVolume(o.labels, *volume);
+    }
+    // Both images get one size: --size, else preset A's.
+    int width = 0;
+    int height = 0;
+    if (!o.size.empty()) {
+        if (std::sscanf(o.size.c_str(), "%dx%d", &width, &height) != 2 || width < 1 || height < 1 ||
+            width > 16384 || height > 16384) {
+            throw std::invalid_argument("--size: expected WxH with 1 <= W, H <= 16384, got '" +
+                                        o.size + "'");
+        }
+    } else {
+        const io::Preset a = io::loadPreset(o.presetA, o.setA).preset;
+        width = a.image.width;
+        height = a.image.height;
+    }
+    const Rendered a =
+        renderPreset(o.presetA, o.setA, volume, labels.get(), width, height, o.repeat);
+    const Rendered b =
+        renderPreset(o.presetB, o.setB, volume, labels.get(), width, height, o.repeat);
+
+    const ImageMetrics m = compareImages(a.image, b.image);
+    const Image signedDiff = signedDifference(a.image, b.image);
+    const Image visual = differenceVisual(a.image, b.image, o.gain);
+    io::writePng(dir / "a.png", a.image, a.preset.image.background);
+    io::writePng(dir / "b.png", b.image, b.preset.image.background);
+    io::writePfm(dir / "a.pfm", a.image);
+    io::writePfm(dir / "b.pfm", b.image);
+    io::writePfm(dir / "diff.pfm", signedDiff);
+    io::writePng(dir / "diff.png", visual);
+    io::writePng(dir / "side_by_side.png", sideBySide(a, b, visual));
+
+    std::ostringstream js;
+    js << "{\n";
+    js << "  \"volume\": " << jsonString(o.volume) << ",\n";
+    js << "  \"a\": " << jsonString(o.presetA) << ",\n";
+    js << "  \"b\": " << jsonString(o.presetB) << ",\n";
+    js << "  \"width\": " << width << ",\n  \"height\": " << height << ",\n";
+    js << "  \"a_ms\": " << jsonNumber(a.medianMs) << ",\n";
+    js << "  \"b_ms\": " << jsonNumber(b.medianMs) << ",\n";
+    js << "  \"repeat\": " << std::max(1, o.repeat) << ",\n";
+    js << "  \"covered_pixels\": " << m.coveredPixels << ",\n";
+    js << "  \"rmse\": " << jsonNumber(m.rmse) << ",\n";
+    js << "  \"max_abs\": " << jsonNumber(m.maxAbs) << ",\n";
+    js << "  \"psnr_db\": " << jsonNumber(m.psnrDb) << ",\n";
+    js << "  \"ssim\": " << (m.ssim ? jsonNumber(*m.ssim) : "null") << ",\n";
+    js << "  \"ssim_full\": " << (m.ssimFull ? jsonNumber(*m.ssimFull) : "null") << ",\n";
+    js << "  \"alpha_rmse\": " << jsonNumber(m.alphaRmse) << ",\n";
+    js << "  \"alpha_max_abs\": " << jsonNumber(m.alphaMaxAbs) << ",\n";
+    js << "  \"diff_gain\": " << jsonNumber(static_cast<double>(o.gain)) << "\n}\n";
+    const std::filesystem::path metricsPath = dir / "metrics.json";
+    std::ofstream f(metricsPath);
+    f << js.str();
+    if (!f) {
+        throw io::IoError(metricsPath.string(), "could not write the metrics file");
+    }
+    std::printf("%s", js.str().c_str());
+    return 0;
+}
+
+}  // namespace
+
+void addCompareCommand(CLI::App& app, int& exitCode) {
+    auto opts = std::make_shared<CompareOptions>();
+    CLI::App* cmd = app.add_subcommand(
+        "compare",
+        "Render two presets on one volume; write both, their difference and metrics.json");
+    cmd->add_option("a", opts->presetA, "preset A (JSON)")->required();
+    cmd->add_option("b", opts->presetB, "preset B (JSON)")->required();
+    cmd->add_option("--volume", opts->volume,
+                    "DICOM folder/file, .nrrd/.nhdr, .nii(.gz), .mha/.mhd or phantom[:WxHxD]")
+        ->required();
+    cmd->add_option("--out", opts->out, "output directory (created)")->required();
+    cmd->add_option("--size", opts->size, "image size WxH (default: preset A's)");
+    cmd->add_option("--set-a", opts->setA, "override a field of A: json.path=value (repeatable)");
+    cmd->add_option("--set-b", opts->setB, "override a field of B: json.path=value (repeatable)");
+    cmd->add_option("--labels", opts->labels, "label volume for label objects (same geometry)");
+    cmd->add_option("--repeat", opts->repeat, "frames per preset; ms is their median")
+        ->check(CLI::PositiveNumber);
+    cmd->add_option("--threads", opts->threads, "limit the TBB worker threads (0: all cores)");
+    cmd->add_option("--gain", opts->gain, "scale of the viewable difference image (diff.png)");
+    cmd->callback([opts, &exitCode]() { exitCode = runCompare(*opts); });
+}
+
+}  // namespace focal::cli

@@ -1,0 +1,197 @@
+// `focal features IN --out DIR`: builds |g|, the boundary mask, the contour volume and the brick
+// grid, writes the three volumes as NRRD with the input's geometry, prints the boundary fraction,
+// the time per stage and peak memory. METHOD §2, §7. --tau takes value/mm, or a percentile as "p90"
+// / "90%".
+#include <tbb/global_control.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+#include "app/cli/cli_common.h"
+#include "app/cli/commands.h"
+#include "renderer/brick_grid.h"
+#include "renderer/feature_volumes.h"
+
+namespace focal::cli {
+namespace {
+
+struct FeaturesOptions {
+    std::string input;
+    std::string outDir;
+    std::string op = "zh";
+    double sigmaMm = 0.0;
+    std::string tau = "0";
+    std::string tauLow;
+    std::string contour = "value";
+    int threads = 0;
+    int brickSize = BrickGrid::kDefaultBrickSize;
+};
+
+// "12.5" -> absolute value/mm; "p90" or "90%" -> percentile. Throws std::invalid_argument.
+std::pair<TauMode, double> parseTau(const std::string& text) {
+    std::string t = text;
+    TauMode mode = TauMode::Absolute;
+    if (!t.empty() && (t.front() == 'p' || t.front() == 'P')) {
+        mode = TauMode::Percentile;
+        t = t.substr(1);
+    } else if (!t.empty() && t.back() == '%') {
+        mode = TauMode::Percentile;
+        t.pop_back();
+    }
+    std::size_t used = 0;
+    double value = 0.0;
+    try {
+        value = std::stod(t, &used);
+    } catch (const std::exception&) {
+        used = 0;
+    }
+    if (used != t.size() || t.empty() || !(value >= 0.0) ||
+        (mode == TauMode::Percentile && value > 100.0)) {
+        throw std::invalid_argument(
+            "--tau '" + text + "': expected a value/mm >= 0, or a percentile p0..p100 / 0..100%");
+    }
+    return {mode, value};
+}
+
+double msSince(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+int runFeatures(const FeaturesOptions& o) {
+    std::optional<tbb::global_control> threads;
+    if (o.threads > 0) {
+        threads.emplace(tbb::global_control::max_allowed_parallelism,
+                        static_cast<std::size_t>(o.threads));
+    }
+    FeatureSettings s;
+    const auto op = gradientOperatorFromString(o.op);
+    if (!op) {
+        throw std::invalid_argument("--operator '" + o.op + "': expected zh, central or sobel");
+    }
+    s.gradientOperator = *op;
+    if (!(o.sigmaMm >= 0.0)) {
+        throw std::invalid_argument("--sigma must be >= 0 mm");
+    }
+    s.sigmaMm = o.sigmaMm;
+    std::tie(s.tauMode, s.tau) = parseTau(o.tau);
+    if (!o.tauLow.empty()) {
+        const auto [lowMode, low] = parseTau(o.tauLow);
+        if (lowMode != s.tauMode) {
+            throw std::invalid_argument("--tau-low must use the same form as --tau");
+        }
+        s.hysteresis = true;
+        s.tauLow = low;
+    }
+    const auto contour = contourSourceFromString(o.contour);
+    if (!contour) {
+        throw std::invalid_argument("--contour '" + o.contour + "': expected value or gradient");
+    }
+    s.contourSource = *contour;
+    if (o.brickSize < 1) {
+        throw std::invalid_argument("--brick must be >= 1");
+    }
+
+    const auto t0 = std::chrono::steady_clock::now();
+    io::LoadOptions load;
+    load.progress = terminalProgress();
+    const VolumePtr v = io::loadVolume(o.input, load);
+    const double loadMs = msSince(t0);
+
+    FeatureVolumes::BuildTimings t;
+    const auto f =
+        FeatureVolumes::build(v, s, FeatureRequest{false, true, true}, terminalProgress(), &t);
+    const auto tb = std::chrono::steady_clock::now();
+    const BrickGrid bricks = BrickGrid::build(*v, f.get(), o.brickSize);
+    const double bricksMs = msSince(tb);
+
+    const auto tw = std::chrono::steady_clock::now();
+    std::filesystem::create_directories(o.outDir);
+    const std::filesystem::path dir(o.outDir);
+    const std::size_t n = v->voxelCount();
+    {
+        VolumeInfo info;
+        info.valueUnit = v->info().valueUnit + "/mm";
+        info.description =
+            "gradient magnitude |g| (" + std::string(toString(s.gradientOperator)) + ")";
+        io::writeNrrd(*Volume::fromFloat(v->geometry(), f->magnitudePart()->values, info),
+                      (dir / "gradient_magnitude.nrrd").string());
+    }
+    {
+        std::vector<std::int16_t> mask(n);
+        for (std::size_t i = 0; i < n; ++i) {
+            mask[i] = static_cast<std::int16_t>(f->maskData()[i]);
+        }
+        VolumeInfo info;
+        info.valueUnit = "1";
+        info.description = "boundary mask (NMS, METHOD 2)";
+        io::writeNrrd(*Volume::fromInt16(v->geometry(), std::move(mask), info),
+                      (dir / "boundary_mask.nrrd").string());
+    }
+    {
+        VolumeInfo info;
+        info.valueUnit = s.contourSource == ContourSource::Value ? v->info().valueUnit
+                                                                 : v->info().valueUnit + "/mm";
+        info.description = std::string("contour volume (") + toString(s.contourSource) + ")";
+        io::writeNrrd(*Volume::fromFloat(v->geometry(), f->contourPart()->values, info),
+                      (dir / "contour.nrrd").string());
+    }
+    const double writeMs = msSince(tw);
+
+    int skippable = 0;
+    for (int id = 0; id < bricks.brickCount(); ++id) {
+        skippable += bricks.brick(id).anyMask ? 0 : 1;
+    }
+    const ivec3 d = v->dims();
+    std::printf("input: %s  %d x %d x %d  (%.1f Mvoxels)\n", o.input.c_str(), d.x, d.y, d.z,
+                static_cast<double>(n) / 1e6);
+    std::printf("operator: %s  sigma: %.3g mm  tau: %.4g %s/mm (%s %g)%s\n",
+                toString(s.gradientOperator), s.sigmaMm, static_cast<double>(f->tauAbsolute()),
+                v->info().valueUnit.c_str(), toString(s.tauMode), s.tau,
+                s.hysteresis ? "  hysteresis on" : "");
+    std::printf("epsilon: %.3g  max |g|: %.4g %s/mm\n", static_cast<double>(f->epsilon()),
+                static_cast<double>(f->maxMagnitude()), v->info().valueUnit.c_str());
+    std::printf("boundary: %.2f %%  (%llu voxels)\n", 100.0 * f->boundaryFraction(),
+                static_cast<unsigned long long>(f->boundaryVoxels()));
+    std::printf("bricks: %d of %d without a mask voxel (%d^3)\n", skippable, bricks.brickCount(),
+                o.brickSize);
+    std::printf(
+        "time (ms): load %.0f  smoothing %.0f  |g| %.0f  percentile %.0f  mask %.0f  "
+        "hysteresis %.0f  contour %.0f  bricks %.0f  write %.0f\n",
+        loadMs, t.smoothingMs, t.magnitudeMs, t.percentileMs, t.vectorsAndMaskMs, t.hysteresisMs,
+        t.contourMs, bricksMs, writeMs);
+    std::printf("features: %.1f MiB (%.1f B/voxel)  peak memory: %.0f MiB\n",
+                static_cast<double>(f->memoryBytes()) / (1024.0 * 1024.0),
+                static_cast<double>(f->memoryBytes()) / static_cast<double>(n), peakRssMiB());
+    std::printf("wrote: %s/{gradient_magnitude,boundary_mask,contour}.nrrd\n", o.outDir.c_str());
+    return 0;
+}
+
+}  // namespace
+
+void addFeaturesCommand(CLI::App& app, int& exitCode) {
+    auto options = std::make_shared<FeaturesOptions>();
+    CLI::App* cmd = app.add_subcommand(
+        "features", "compute |g|, the boundary mask and the contour volume; write them as NRRD");
+    cmd->add_option("input", options->input,
+                    "DICOM folder, NRRD/NIfTI/MHA file, or phantom[:WxHxD]")
+        ->required();
+    cmd->add_option("--out", options->outDir, "output folder")->required();
+    cmd->add_option("--operator", options->op, "gradient operator: zh (default), central, sobel");
+    cmd->add_option("--sigma", options->sigmaMm, "Gaussian pre-smoothing in mm (0 = off)");
+    cmd->add_option("--tau", options->tau,
+                    "NMS threshold: value/mm (0 = the paper), or a percentile p90 / 90%");
+    cmd->add_option("--tau-low", options->tauLow,
+                    "hysteresis low threshold (same form as --tau); --tau is then the high one");
+    cmd->add_option("--contour", options->contour,
+                    "contour volume holds: value (default) or gradient");
+    cmd->add_option("--brick", options->brickSize, "brick size in voxels (default 8)");
+    cmd->add_option("--threads", options->threads, "TBB threads (0 = all)");
+    cmd->callback([options, &exitCode]() { exitCode = runFeatures(*options); });
+}
+
+}  // namespace focal::cli

@@ -1,0 +1,238 @@
+// `focal render VOLUME --preset P.json ...`: headless render to PNG (and PFM), with the frame's
+// statistics as JSON (METHOD §4, §7). frame_ms is render() alone (not loading, features, bricks);
+// with --repeat N the median of N frames is reported, each frame also listed.
+#include <tbb/global_control.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "app/cli/cli_common.h"
+#include "app/cli/commands.h"
+#include "io/image_io.h"
+#include "io/preset_io.h"
+#include "renderer/brick_grid.h"
+#include "renderer/cpu_renderer.h"
+#include "renderer/feature_volumes.h"
+
+namespace focal::cli {
+namespace {
+
+struct RenderOptions {
+    std::string volume;
+    std::string preset;
+    std::vector<std::string> overrides;
+    std::string size;
+    std::string out;
+    std::string pfm;
+    std::string stats;
+    std::string mode;
+    std::string labels;
+    double stepMm = 0.0;
+    bool reference = false;
+    int repeat = 1;
+    int threads = 0;
+};
+
+double msSince(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+std::string jsonNumber(double v) {
+    if (!std::isfinite(v)) {
+        return "null";
+    }
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.6g", v);
+    return buf;
+}
+
+void parseSize(const std::string& s, int& w, int& h) {
+    const auto x = s.find('x');
+    int pw = 0, ph = 0;
+    if (x == std::string::npos || std::sscanf(s.c_str(), "%dx%d", &pw, &ph) != 2 || pw < 1 ||
+        ph < 1 || pw > 16384 || ph > 16384) {
+        throw std::invalid_argument("--size: expected WxH with 1 <= W, H <= 16384, got '" + s +
+                                    "'");
+    }
+    w = pw;
+    h = ph;
+}
+
+int runRender(const RenderOptions& o) {
+    std::optional<tbb::global_control> threads;
+    if (o.threads > 0) {
+        threads.emplace(tbb::global_control::max_allowed_parallelism,
+                        static_cast<std::size_t>(o.threads));
+    }
+    io::PresetLoad loaded = io::loadPreset(o.preset, o.overrides);
+    for (const std::string& w : loaded.warnings) {
+        std::fprintf(stderr, "focal: warning: %s\n", w.c_str());
+    }
+    io::Preset& p = loaded.preset;
+    RenderSettings& s = p.settings;
+    if (!o.mode.empty()) {
+        const auto m = contextModeFromString(o.mode);
+        if (!m) {
+            throw std::invalid_argument("--mode: expected one of " + validNames<ContextMode>() +
+                                        ", got '" + o.mode + "'");
+        }
+        s.context.mode = *m;
+    }
+    if (o.stepMm > 0.0) {
+        s.sampling.stepMm = static_cast<float>(o.stepMm);
+    }
+    if (o.reference) {
+        s.sampling.reference = true;
+    }
+    for (const std::string& w : s.validate()) {
+        std::fprintf(stderr, "focal: warning: %s (%s)\n", w.c_str(), o.preset.c_str());
+    }
+    int width = p.image.width, height = p.image.height;
+    if (!o.size.empty()) {
+        parseSize(o.size, width, height);
+    }
+
+    const auto tLoad = std::chrono::steady_clock::now();
+    io::LoadOptions lo;
+    lo.progress = terminalProgress();
+    const VolumePtr volume = io::loadVolume(o.volume, lo);
+    VolumePtr labels;
+    if (!o.labels.empty()) {
+        labels = io::loadLabelVolume(o.labels, *volume);
+    }
+    const double loadMs = msSince(tLoad);
+
+    const auto tFeat = std::chrono::steady_clock::now();
+    FeatureRequest req = requiredFeatures(s);
+    FeatureVolumesPtr features;
+    if (req.mask || req.gradient || s.debug == DebugView::GradientMagnitude || s.skip.bricks) {
+        features = FeatureVolumes::build(volume, FeatureSettings{}, req, terminalProgress());
+    }
+    const double featuresMs = msSince(tFeat);
+    const auto tBricks = std::chrono::steady_clock::now();
+    BrickGrid bricks;
+    if (s.skip.bricks) {
+        bricks = BrickGrid::build(*volume, features.get(), s.skip.brickSize);
+    }
+    const double bricksMs = msSince(tBricks);
+
+    const Camera camera = io::resolveCamera(p, *volume, static_cast<double>(width) / height);
+    std::optional<FocalShape> shape;
+    if (p.focalShape) {
+        shape = io::resolveFocalShape(*p.focalShape, *volume);
+    }
+    const TfLut contextLut(p.contextTf);
+    const TfLut focalLut(p.focalTf);
+    RenderInputs in;
+    in.volume = volume.get();
+    in.camera = &camera;
+    in.features = features.get();
+    in.bricks = bricks.empty() ? nullptr : &bricks;
+    in.contextTf = &p.contextTf;
+    in.focalTf = &p.focalTf;
+    in.contextLut = &contextLut;
+    in.focalLut = &focalLut;
+    in.labels = labels.get();
+    in.focalShape = shape ? &*shape : nullptr;
+
+    CpuRenderer renderer;
+    Image image(width, height);
+    FrameStats stats;
+    std::vector<double> frameMs;
+    const int repeat = std::max(1, o.repeat);
+    for (int i = 0; i < repeat; ++i) {
+        renderer.render(in, s, image, stats);
+        frameMs.push_back(stats.frameMs);
+    }
+    std::vector<double> sorted = frameMs;
+    std::sort(sorted.begin(), sorted.end());
+    const double median = sorted[sorted.size() / 2];
+
+    if (!o.out.empty()) {
+        io::writePng(o.out, image, p.image.background);
+    }
+    if (!o.pfm.empty()) {
+        io::writePfm(o.pfm, image);
+    }
+    const FrameCounters& c = stats.counters;
+    std::ostringstream js;
+    js << "{\n";
+    js << "  \"volume\": \"" << o.volume << "\",\n";
+    js << "  \"preset\": \"" << o.preset << "\",\n";
+    js << "  \"context_mode\": \"" << toString(s.context.mode) << "\",\n";
+    js << "  \"focal\": " << (in.focalShape && s.focal.enabled ? "true" : "false") << ",\n";
+    js << "  \"reference\": " << (s.sampling.reference ? "true" : "false") << ",\n";
+    js << "  \"width\": " << width << ",\n  \"height\": " << height << ",\n";
+    js << "  \"step_mm\": "
+       << jsonNumber(s.sampling.reference ? volume->minSpacingMm() / 16.0 : s.sampling.stepMm)
+       << ",\n";
+    js << "  \"frame_ms\": " << jsonNumber(median) << ",\n";
+    js << "  \"frame_ms_all\": [";
+    for (std::size_t i = 0; i < frameMs.size(); ++i) {
+        js << (i ? ", " : "") << jsonNumber(frameMs[i]);
+    }
+    js << "],\n";
+    js << "  \"setup_ms\": " << jsonNumber(stats.setupMs) << ",\n";
+    js << "  \"trace_ms\": " << jsonNumber(stats.traceMs) << ",\n";
+    js << "  \"load_ms\": " << jsonNumber(loadMs) << ",\n";
+    js << "  \"features_ms\": " << jsonNumber(featuresMs) << ",\n";
+    js << "  \"bricks_ms\": " << jsonNumber(bricksMs) << ",\n";
+    js << "  \"rays_cast\": " << c.raysCast << ",\n";
+    js << "  \"samples\": " << c.cellsSampled << ",\n";
+    js << "  \"samples_skipped\": " << c.cellsSkipped << ",\n";
+    js << "  \"samples_terminated\": " << c.cellsTerminated << ",\n";
+    js << "  \"bricks_visited\": " << c.bricksVisited << ",\n";
+    js << "  \"bricks_skipped\": " << c.bricksSkipped << ",\n";
+    js << "  \"bricks_visible\": " << stats.bricksVisible << ",\n";
+    js << "  \"bricks_total\": " << stats.bricksTotal << ",\n";
+    js << "  \"iso_refinements\": " << c.isoRefinements << ",\n";
+    js << "  \"samples_per_second\": "
+       << jsonNumber(median > 0.0 ? static_cast<double>(c.cellsSampled) / (median * 1e-3) : 0.0)
+       << "\n}\n";
+    if (!o.stats.empty()) {
+        std::ofstream f(o.stats);
+        f << js.str();
+        if (!f) {
+            throw io::IoError(o.stats, "could not write the stats file");
+        }
+    } else {
+        std::fprintf(stderr, "%s", js.str().c_str());
+    }
+    return 0;
+}
+
+}  // namespace
+
+void addRenderCommand(CLI::App& app, int& exitCode) {
+    auto opts = std::make_shared<RenderOptions>();
+    CLI::App* cmd = app.add_subcommand(
+        "render", "Render VOLUME headless with a preset; writes PNG (+ PFM) and frame statistics");
+    cmd->add_option("volume", opts->volume,
+                    "DICOM folder/file, .nrrd/.nhdr, .nii(.gz), .mha/.mhd or phantom[:WxHxD]")
+        ->required();
+    cmd->add_option("--preset", opts->preset, "preset JSON (schema: presets/README.md)")
+        ->required();
+    cmd->add_option("--set", opts->overrides,
+                    "override a preset field: json.path=value (repeatable)");
+    cmd->add_option("--size", opts->size, "image size WxH (default: the preset's)");
+    cmd->add_option("--out", opts->out, "8-bit PNG output");
+    cmd->add_option("--float", opts->pfm, "float PFM output (linear premultiplied RGBA)");
+    cmd->add_option("--stats", opts->stats, "frame statistics JSON (default: printed to stderr)");
+    cmd->add_option("--mode", opts->mode, "context mode: " + validNames<ContextMode>());
+    cmd->add_option("--step", opts->stepMm, "sampling step h in mm");
+    cmd->add_flag("--reference", opts->reference,
+                  "reference mode: double, h = s_min/16, exact TF, no jitter/termination/skipping");
+    cmd->add_option("--labels", opts->labels, "label volume for label objects (same geometry)");
+    cmd->add_option("--repeat", opts->repeat, "render N frames, report the median frame_ms");
+    cmd->add_option("--threads", opts->threads, "limit the TBB worker threads (0: all cores)");
+    cmd->callback([opts, &exitCode]() { exitCode = runRender(*opts); });
+}
+
+}  // namespace focal::cli

@@ -1,0 +1,77 @@
+// AppState: what the workbench shows and the panels edit; EditableState is the undoable part.
+// Installing a volume or moving the 3D cursor keeps slices, window and camera consistent (paper
+// §6). METHOD §0 frames: the cursor is a world point in mm (LPS); slices are index planes.
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "app/core/orbit_controller.h"
+#include "app/core/render_service.h"
+#include "app/core/slice_view_math.h"
+#include "renderer/slice_sampler.h"
+#include "renderer/volume.h"
+
+namespace focal::app {
+
+// Everything undo/redo covers (snapshots; edits are reported by the panels, not compared).
+struct EditableState {
+    WindowLevel window;
+    dvec3 cursorWorldMm{0.0};
+    RenderScene scene;  // render settings, features, TFs, focal shape
+};
+
+struct LoadedVolume {
+    VolumePtr volume;
+    Histogram histogram;
+    std::string name;  // the file or folder name the user chose; never a patient identifier
+    std::string path;
+};
+
+struct SliceViewState {
+    int slice = 0;
+    double zoom = 1.0;
+    dvec2 panPx{0.0};
+};
+
+struct UiFlags {
+    bool presentation = false;  // panels hidden, the 3D view fills the window
+    bool showHelp = false;
+    bool showStats = true;
+    bool showDemo = false;
+    bool overlays = true;  // box, focal outline, cursor, triad and text over the 3D view
+};
+
+struct AppState {
+    LoadedVolume data;
+    EditableState edit;
+    std::array<SliceViewState, 3> slices{};
+    OrbitController orbit;
+    UiFlags ui;
+    std::vector<std::string> recentFiles;  // most recent first, at most kMaxRecent
+    std::string lastError;                 // the most recent failed load, shown in the Data panel
+    std::vector<std::string> messages;     // status lines, newest last
+    std::uint64_t sceneVersion = 0;        // bumped on every edit of edit.scene (re-render)
+
+    static constexpr std::size_t kMaxRecent = 8;
+    bool hasVolume() const { return data.volume != nullptr; }
+    SliceViewState& sliceState(SliceView v) { return slices[static_cast<std::size_t>(v)]; }
+    const SliceViewState& sliceState(SliceView v) const {
+        return slices[static_cast<std::size_t>(v)];
+    }
+};
+
+// Makes `loaded` the current volume: window from the header or histogram, the cursor and every
+// slice through the centre, the camera framing the volume. Records the path in recentFiles.
+void installVolume(AppState& state, LoadedVolume loaded);
+// Centres the focal shape on the 3D cursor (paper §6: "place the focal region there").
+void placeFocalAtCursor(AppState& state);
+// Moves the focal shape parallel to the screen so that its centre's projection moves by
+// (dxPx, dyPx) in a viewport of height viewportHeightPx (issue 6 item 2).
+void moveFocalOnScreen(AppState& state, double dxPx, double dyPx, double viewportHeightPx);
+// Moves the 3D cursor and the other views' slices to it (the slice navigator's cross cursor).
+void setCursor(AppState& state, const dvec3& worldMm);
+void addMessage(AppState& state, std::string message);
+
+}  // namespace focal::app

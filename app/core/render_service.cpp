@@ -1,0 +1,165 @@
+// RenderService implementation (issue 6 item 1). One worker thread; features and bricks are
+// rebuilt only when the volume or the FeatureSettings/request/brick size change. A coarse level
+// renders the same camera at w/f x h/f (pixel centres scale with the image, METHOD §1).
+#include "app/core/render_service.h"
+
+#include <chrono>
+#include <cstdio>
+
+#include "renderer/cpu_renderer.h"
+#include "renderer/image.h"
+#include "renderer/renderer.h"
+
+namespace focal::app {
+
+std::vector<int> progressiveLevels(int width, int height) {
+    std::vector<int> levels;
+    for (int f : {4, 2}) {
+        if (width / f >= 32 && height / f >= 32) {
+            levels.push_back(f);
+        }
+    }
+    levels.push_back(1);
+    return levels;
+}
+
+RenderService::RenderService() : m_thread([this] { loop(); }) {}
+
+RenderService::~RenderService() {
+    {
+        std::lock_guard<std::mutex> lock(m_mutex);
+        m_stop = true;
+    }
+    m_wake.notify_all();
+    m_thread.join();
+}
+
+std::uint64_t RenderService::request(RenderRequest r) {
+    std::uint64_t serial = 0;
+    {
+        std::lock_guard<std::mutex> lock(m_mutex);
+        m_pending = std::move(r);
+        serial = ++m_nextSerial;
+        m_newRequest = true;
+        m_busy = true;
+    }
+    m_wake.notify_all();
+    return serial;
+}
+
+std::optional<RenderedFrame> RenderService::takeFrame() {
+    std::lock_guard<std::mutex> lock(m_mutex);
+    std::optional<RenderedFrame> out;
+    out.swap(m_done);
+    return out;
+}
+
+std::string RenderService::status() const {
+    std::lock_guard<std::mutex> lock(m_mutex);
+    return m_status;
+}
+
+std::string RenderService::lastError() const {
+    std::lock_guard<std::mutex> lock(m_mutex);
+    return m_error;
+}
+
+void RenderService::loop() {
+    CpuRenderer renderer;
+    // Cache of derived data (worker thread only).
+    VolumePtr cachedVolume;
+    FeatureSettings cachedSettings;
+    FeatureRequest cachedRequest;
+    int cachedBrickSize = -1;
+    std::shared_ptr<const FeatureVolumes> features;
+    BrickGrid bricks;
+
+    for (;;) {
+        RenderRequest req;
+        std::uint64_t serial = 0;
+        {
+            std::unique_lock<std::mutex> lock(m_mutex);
+            m_wake.wait(lock, [&] { return m_stop || m_pending.has_value(); });
+            if (m_stop) {
+                return;
+            }
+            req = std::move(*m_pending);
+            m_pending.reset();
+            serial = m_nextSerial;
+            m_newRequest = false;
+        }
+        try {
+            if (!req.volume || req.width <= 0 || req.height <= 0) {
+                m_busy = m_newRequest.load();
+                continue;
+            }
+            double featureMs = 0.0;
+            const FeatureRequest need = requiredFeatures(req.scene.settings);
+            const int brickSize = req.scene.settings.skip.brickSize;
+            const bool needAny = need.gradient || need.mask || need.contour;
+            if (req.volume != cachedVolume || !(req.scene.features == cachedSettings) ||
+                need.gradient != cachedRequest.gradient || need.mask != cachedRequest.mask ||
+                need.contour != cachedRequest.contour || brickSize != cachedBrickSize) {
+                const auto t0 = std::chrono::steady_clock::now();
+                features.reset();
+                const ProgressCallback progress = [this](double f, const std::string& stage) {
+                    std::lock_guard<std::mutex> lock(m_mutex);
+                    char line[96];
+                    std::snprintf(line, sizeof line, "%s %.0f %%", stage.c_str(), 100.0 * f);
+                    m_status = line;
+                    return !m_stop.load();
+                };
+                if (needAny) {
+                    features =
+                        FeatureVolumes::build(req.volume, req.scene.features, need, progress);
+                }
+                bricks = BrickGrid::build(*req.volume, features.get(), brickSize, progress);
+                cachedVolume = req.volume;
+                cachedSettings = req.scene.features;
+                cachedRequest = need;
+                cachedBrickSize = brickSize;
+                featureMs =
+                    std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                        .count();
+            }
+            RenderInputs inputs;
+            inputs.volume = req.volume.get();
+            inputs.camera = &req.camera;
+            inputs.features = features.get();
+            inputs.bricks = &bricks;
+            inputs.contextTf = &req.scene.contextTf;
+            inputs.focalTf = &req.scene.focalTf;
+            inputs.focalShape = &req.scene.focal;
+            for (int level : progressiveLevels(req.width, req.height)) {
+                if (m_newRequest || m_stop) {
+                    break;  // a newer request supersedes this one
+                }
+                {
+                    std::lock_guard<std::mutex> lock(m_mutex);
+                    m_status =
+                        level == 1 ? "rendering full" : "rendering 1/" + std::to_string(level);
+                }
+                Image image(req.width / level, req.height / level);
+                RenderedFrame frame;
+                renderer.render(inputs, req.scene.settings, image, frame.stats);
+                frame.rgba = image.toRgba8(req.background);
+                frame.width = image.width();
+                frame.height = image.height();
+                frame.downscale = level;
+                frame.serial = serial;
+                frame.featureMs = featureMs;
+                featureMs = 0.0;
+                std::lock_guard<std::mutex> lock(m_mutex);
+                m_done = std::move(frame);
+            }
+        } catch (const std::exception& e) {
+            std::lock_guard<std::mutex> lock(m_mutex);
+            m_error = e.what();
+        }
+        std::lock_guard<std::mutex> lock(m_mutex);
+        m_status.clear();
+        m_busy = m_pending.has_value();
+    }
+}
+
+}  // namespace focal::app

@@ -1,0 +1,92 @@
+// RenderService: renders the 3D view off the UI thread with the CPU renderer, progressively
+// (a coarse image at 1/4 resolution first, then 1/2, then full when no newer request arrived),
+// and builds the feature volumes and brick grid the settings need, cached per volume + settings.
+#pragma once
+
+#include <atomic>
+#include <condition_variable>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "renderer/brick_grid.h"
+#include "renderer/camera.h"
+#include "renderer/feature_volumes.h"
+#include "renderer/focal_shape.h"
+#include "renderer/frame_stats.h"
+#include "renderer/render_settings.h"
+#include "renderer/transfer_function.h"
+#include "renderer/volume.h"
+
+namespace focal::app {
+
+// Everything a frame depends on besides the volume and the camera (what the panels edit).
+struct RenderScene {
+    RenderSettings settings;
+    FeatureSettings features;
+    TransferFunction contextTf = tfPresetSoftTissue();
+    TransferFunction focalTf = tfPresetContrastVessels();
+    FocalShape focal;
+};
+
+struct RenderRequest {
+    VolumePtr volume;
+    RenderScene scene;
+    Camera camera;
+    int width = 0;  // full-quality image size in pixels
+    int height = 0;
+    vec3 background{0.0f};
+};
+
+struct RenderedFrame {
+    std::vector<std::uint8_t> rgba;  // width x height RGBA8, row 0 at the top
+    int width = 0;
+    int height = 0;
+    int downscale = 1;  // 4, 2 or 1 (full quality)
+    std::uint64_t serial = 0;
+    FrameStats stats;
+    double featureMs = 0.0;  // features + bricks built for this frame (0 when cached)
+};
+
+class RenderService {
+public:
+    RenderService();
+    ~RenderService();
+    RenderService(const RenderService&) = delete;
+    RenderService& operator=(const RenderService&) = delete;
+
+    // Replaces any pending request; the running level finishes, then the newest request starts
+    // at the coarse level. Returns the request's serial.
+    std::uint64_t request(RenderRequest r);
+    // The newest finished image, once.
+    std::optional<RenderedFrame> takeFrame();
+    bool busy() const { return m_busy; }
+    // "features 40 %", "rendering 1/4", "" when idle.
+    std::string status() const;
+    // The message of the last failure (an exception in a stage), or "".
+    std::string lastError() const;
+
+private:
+    void loop();
+
+    std::thread m_thread;
+    mutable std::mutex m_mutex;
+    std::condition_variable m_wake;
+    std::optional<RenderRequest> m_pending;
+    std::uint64_t m_nextSerial = 0;
+    std::optional<RenderedFrame> m_done;
+    std::string m_status;
+    std::string m_error;
+    std::atomic<bool> m_busy{false};
+    std::atomic<bool> m_stop{false};
+    std::atomic<bool> m_newRequest{false};
+};
+
+// Downscale levels used for a w x h request: 4 and 2 only when the coarse image keeps >= 32 px.
+std::vector<int> progressiveLevels(int width, int height);
+
+}  // namespace focal::app

@@ -1,0 +1,22 @@
+// Small ImGui helpers shared by the panels: tooltips naming unit and METHOD section, a "(?)"
+// marker, colours of the overlays. ImGui 1.86 API only (no Shortcut, no AddKeyEvent).
+// METHOD: none (presentation).
+#pragma once
+
+#include <imgui.h>
+
+namespace focal::app {
+
+// Colours of things drawn over the views (ABGR via IM_COL32).
+inline constexpr ImU32 kCursorColour = IM_COL32(255, 220, 0, 255);
+inline constexpr ImU32 kLabelColour = IM_COL32(120, 200, 255, 255);
+inline constexpr ImU32 kFocalColour = IM_COL32(255, 80, 200, 255);
+
+// Tooltip for the last item when hovered: `text` should name the unit and the METHOD section.
+void itemTooltip(const char* text);
+// A greyed "(?)" on the same line with a tooltip.
+void helpMarker(const char* text);
+// Text with a dark shadow, readable on any image.
+void shadowText(ImDrawList* draw, ImVec2 pos, ImU32 colour, const char* text);
+
+}  // namespace focal::app

@@ -1,0 +1,93 @@
+// Camera panel (issue 6 item 1): perspective/orthographic, field of view, the six standard patient
+// views and reset. Angles shown in degrees, stored in radians (app/core/orbit_controller).
+// METHOD §1: rays through pixel centres from this camera.
+#include <imgui.h>
+
+#include "app/gui/imgui_helpers.h"
+#include "app/gui/panels.h"
+
+namespace focal::app {
+
+bool drawViewPanel(AppState& state) {
+    bool changed = false;
+    OrbitPose& pose = state.orbit.pose();
+    int projection = pose.orthographic ? 1 : 0;
+    changed |= ImGui::RadioButton("perspective", &projection, 0);
+    ImGui::SameLine();
+    changed |= ImGui::RadioButton("orthographic", &projection, 1);
+    pose.orthographic = projection == 1;
+    itemTooltip("Projection of the 3D view (METHOD §1: t from the eye or from the near plane). O");
+    float fovDeg = float(pose.fovYRad * 180.0 / 3.14159265358979323846);
+    if (ImGui::SliderFloat("fov", &fovDeg, 5.0f, 90.0f, "%.0f deg")) {
+        pose.fovYRad = double(fovDeg) * 3.14159265358979323846 / 180.0;
+        changed = true;
+    }
+    itemTooltip("Vertical field of view, degrees (perspective); orthographic height follows it.");
+    const StandardView views[] = {StandardView::Anterior, StandardView::Posterior,
+                                  StandardView::Left,     StandardView::Right,
+                                  StandardView::Superior, StandardView::Inferior};
+    const char* keys[] = {"1", "2", "3", "4", "5", "6"};
+    for (int i = 0; i < 6; ++i) {
+        if (i % 3 != 0) {
+            ImGui::SameLine();
+        }
+        if (ImGui::Button(toString(views[i]), ImVec2(90, 0))) {
+            state.orbit.setStandardView(views[i]);
+            changed = true;
+        }
+        char tip[64];
+        std::snprintf(tip, sizeof tip, "View from the patient's %s side. Key %s",
+                      toString(views[i]), keys[i]);
+        itemTooltip(tip);
+    }
+    if (ImGui::Button("Reset view") && state.hasVolume()) {
+        state.orbit.reset(state.data.volume->centreWorld(), state.data.volume->boundingRadiusMm());
+        changed = true;
+    }
+    itemTooltip("Frame the whole volume from the anterior side. R");
+    ImGui::Text("distance %.0f mm", pose.distanceMm);
+    return changed;
+}
+
+void drawHelpWindow(AppState& state) {
+    if (!state.ui.showHelp) {
+        return;
+    }
+    ImGui::SetNextWindowSize(ImVec2(430, 0), ImGuiCond_Appearing);
+    if (ImGui::Begin("Help: shortcuts and mouse", &state.ui.showHelp)) {
+        const char* rows[][2] = {
+            {"F1", "this help"},
+            {"Ctrl+Z / Ctrl+Y", "undo / redo a parameter edit"},
+            {"F11 or Ctrl+P", "presentation mode (panels hidden)"},
+            {"R", "reset the 3D view"},
+            {"1..6", "anterior, posterior, left, right, superior, inferior view"},
+            {"O", "perspective / orthographic"},
+            {"Ctrl+S", "screenshot (focal-screenshot-N.png in the working folder)"},
+            {"slice: wheel", "next / previous slice"},
+            {"slice: Ctrl+wheel", "zoom"},
+            {"slice: left drag", "place the cross cursor (sets the 3D cursor)"},
+            {"slice: right drag", "window (x) / level (y)"},
+            {"slice: middle drag", "pan"},
+            {"3D: left drag", "orbit"},
+            {"3D: right / middle drag", "pan"},
+            {"3D: wheel", "zoom"},
+        };
+        if (ImGui::BeginTable("##keys", 2, ImGuiTableFlags_RowBg)) {
+            for (const auto& row : rows) {
+                ImGui::TableNextRow();
+                ImGui::TableNextColumn();
+                ImGui::TextUnformatted(row[0]);
+                ImGui::TableNextColumn();
+                ImGui::TextUnformatted(row[1]);
+            }
+            ImGui::EndTable();
+        }
+        ImGui::TextWrapped(
+            "Slices follow the radiological convention: patient left is on the screen's right in "
+            "the axial and coronal views. The letters at the view edges name the patient "
+            "direction (L/R, A/P, S/I) computed from the volume's direction matrix.");
+    }
+    ImGui::End();
+}
+
+}  // namespace focal::app

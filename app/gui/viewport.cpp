@@ -1,0 +1,222 @@
+// 3D viewport overlays and camera input (issue 6 item 1). Projection of overlays through
+// focal::project (renderer/camera.h) with the viewport rect as the image, so overlays and the
+// rendered image agree to the pixel. Triad: world L/P/S axes (LPS) in the lower-left corner.
+#include "app/gui/viewport.h"
+
+#include <imgui.h>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <glm/gtc/quaternion.hpp>
+
+#include "app/gui/imgui_helpers.h"
+#include "renderer/camera.h"
+#include "renderer/focal_shape.h"
+
+namespace focal::app {
+
+namespace {
+
+ImVec2 toIm(const dvec2& p) {
+    return ImVec2(float(p.x), float(p.y));
+}
+
+void drawTriad(ImDrawList* draw, const OrbitPose& pose, const ScreenRect& rect) {
+    const float len = 32.0f;
+    const ImVec2 o(float(rect.x) + 48.0f, float(rect.y + rect.h) - 48.0f);
+    const dvec3 right = pose.right();
+    const dvec3 up = pose.up();
+    const std::array<dvec3, 3> axes{dvec3(1, 0, 0), dvec3(0, 1, 0), dvec3(0, 0, 1)};
+    const std::array<ImU32, 3> colours{IM_COL32(240, 80, 80, 255), IM_COL32(80, 220, 80, 255),
+                                       IM_COL32(90, 140, 255, 255)};
+    const std::array<const char*, 3> plus{"L", "P", "S"};
+    const std::array<const char*, 3> minus{"R", "A", "I"};
+    for (std::size_t a = 0; a < 3; ++a) {
+        const ImVec2 d(float(glm::dot(axes[a], right)) * len, -float(glm::dot(axes[a], up)) * len);
+        draw->AddLine(o, ImVec2(o.x + d.x, o.y + d.y), colours[a], 2.0f);
+        shadowText(draw, ImVec2(o.x + 1.25f * d.x - 4.0f, o.y + 1.25f * d.y - 7.0f), colours[a],
+                   plus[a]);
+        shadowText(draw, ImVec2(o.x - 1.1f * d.x - 4.0f, o.y - 1.1f * d.y - 7.0f),
+                   IM_COL32(150, 150, 150, 200), minus[a]);
+    }
+}
+
+// The focal shape's outline: its three principal ellipses (sphere, ellipsoid, cylinder ends) or
+// the edges of its local box (box, wedge), projected with the renderer's camera.
+void drawFocalOutline(ImDrawList* draw, const FocalShape& shape, const Camera& camera,
+                      const ScreenRect& rect) {
+    if (shape.isEmpty()) {
+        return;
+    }
+    const Pose& pose = shape.pose();
+    const dmat3 rot = glm::mat3_cast(pose.rotation);
+    dvec3 half = 0.5 * pose.sizeMm;
+    if (shape.kind() == ShapeKind::Sphere) {
+        half = dvec3(half.x);
+    }
+    const int w = int(rect.w);
+    const int h = int(rect.h);
+    auto screen = [&](const dvec3& local, ImVec2& out) {
+        const ProjectedPoint p = project(camera, pose.centreMm + rot * local, w, h);
+        out = ImVec2(float(rect.x + p.pixel.x), float(rect.y + p.pixel.y));
+        return p.inFront;
+    };
+    auto polyline = [&](auto&& pointAt, int n, bool closed) {
+        ImVec2 prev;
+        bool prevOk = screen(pointAt(0), prev);
+        for (int i = 1; i <= (closed ? n : n - 1); ++i) {
+            ImVec2 cur;
+            const bool ok = screen(pointAt(i % n), cur);
+            if (ok && prevOk) {
+                draw->AddLine(prev, cur, kFocalColour, 1.5f);
+            }
+            prev = cur;
+            prevOk = ok;
+        }
+    };
+    constexpr double kTwoPi = 6.283185307179586;
+    const ShapeKind kind = shape.kind();
+    if (kind == ShapeKind::Sphere || kind == ShapeKind::Ellipsoid) {
+        for (int plane = 0; plane < 3; ++plane) {
+            polyline(
+                [&](int i) {
+                    const double t = kTwoPi * i / 64.0;
+                    dvec3 p(0.0);
+                    p[plane] = half[plane] * std::cos(t);
+                    p[(plane + 1) % 3] = half[(plane + 1) % 3] * std::sin(t);
+                    return p;
+                },
+                64, true);
+        }
+    } else if (kind == ShapeKind::Cylinder) {
+        for (double z : {-half.z, half.z}) {
+            polyline(
+                [&](int i) {
+                    const double t = kTwoPi * i / 64.0;
+                    return dvec3(half.x * std::cos(t), half.y * std::sin(t), z);
+                },
+                64, true);
+        }
+        for (int i = 0; i < 4; ++i) {
+            const double t = kTwoPi * i / 4.0;
+            const dvec3 a(half.x * std::cos(t), half.y * std::sin(t), -half.z);
+            polyline([&](int k) { return k == 0 ? a : dvec3(a.x, a.y, half.z); }, 2, false);
+        }
+    } else {
+        for (int c = 0; c < 8; ++c) {
+            for (int bit : {1, 2, 4}) {
+                if ((c & bit) != 0) {
+                    continue;
+                }
+                auto corner = [&](int id) {
+                    return dvec3((id & 1) ? half.x : -half.x, (id & 2) ? half.y : -half.y,
+                                 (id & 4) ? half.z : -half.z);
+                };
+                const dvec3 a = corner(c);
+                const dvec3 b = corner(c | bit);
+                polyline([&](int k) { return k == 0 ? a : b; }, 2, false);
+            }
+        }
+    }
+}
+
+}  // namespace
+
+bool drawViewport3D(AppState& state, const ScreenRect& rect, const ViewportImage& image,
+                    ViewReport& report) {
+    report = ViewReport{};
+    ImDrawList* draw = ImGui::GetBackgroundDrawList();
+    const ImVec2 lo(float(rect.x), float(rect.y));
+    const ImVec2 hi(float(rect.x + rect.w), float(rect.y + rect.h));
+    draw->PushClipRect(lo, hi, true);
+    draw->AddRectFilledMultiColor(lo, hi, IM_COL32(28, 30, 38, 255), IM_COL32(28, 30, 38, 255),
+                                  IM_COL32(8, 8, 12, 255), IM_COL32(8, 8, 12, 255));
+
+    bool changed = false;
+    const ImGuiIO& io = ImGui::GetIO();
+    const bool inside = io.MousePos.x >= lo.x && io.MousePos.y >= lo.y && io.MousePos.x < hi.x &&
+                        io.MousePos.y < hi.y;
+    if (inside && !io.WantCaptureMouse) {
+        const double dx = double(io.MouseDelta.x);
+        const double dy = double(io.MouseDelta.y);
+        if (ImGui::IsMouseDown(ImGuiMouseButton_Left) && (dx != 0.0 || dy != 0.0)) {
+            state.orbit.orbit(dx, dy);
+            changed = true;
+        } else if ((ImGui::IsMouseDown(ImGuiMouseButton_Right) ||
+                    ImGui::IsMouseDown(ImGuiMouseButton_Middle)) &&
+                   (dx != 0.0 || dy != 0.0)) {
+            state.orbit.pan(dx, dy, rect.h);
+            changed = true;
+        }
+        if (io.MouseWheel != 0.0f) {
+            state.orbit.zoom(double(io.MouseWheel));
+            changed = true;
+        }
+    }
+
+    if (image.texture != nullptr && image.texture->valid()) {
+        draw->AddImage(image.texture->imguiId(), lo, hi);
+    }
+    const int w = int(rect.w);
+    const int h = int(rect.h);
+    const Camera camera = state.orbit.pose().toCamera();
+    if (state.hasVolume() && state.edit.scene.settings.focal.enabled) {
+        const PixelRect b = state.edit.scene.focal.screenBounds(camera, w, h);
+        report.focalBounds =
+            ScreenRect{rect.x + b.x0, rect.y + b.y0, double(b.width()), double(b.height())};
+    }
+    if (state.hasVolume() && state.ui.overlays) {
+        // The volume box (index box corners through worldFromIndex).
+        const Volume& volume = *state.data.volume;
+        const Box3 box = volume.indexBox();
+        std::array<ProjectedPoint, 8> corners;
+        for (int c = 0; c < 8; ++c) {
+            const dvec3 idx((c & 1) ? box.hi.x : box.lo.x, (c & 2) ? box.hi.y : box.lo.y,
+                            (c & 4) ? box.hi.z : box.lo.z);
+            corners[std::size_t(c)] = project(camera, volume.worldFromIndex(idx), w, h);
+        }
+        const ImU32 boxColour = IM_COL32(140, 150, 170, 160);
+        for (int c = 0; c < 8; ++c) {
+            for (int bit : {1, 2, 4}) {
+                const int d = c | bit;
+                if (d == c) {
+                    continue;
+                }
+                const ProjectedPoint& p = corners[std::size_t(c)];
+                const ProjectedPoint& q = corners[std::size_t(d)];
+                if (p.inFront && q.inFront) {
+                    draw->AddLine(ImVec2(lo.x + float(p.pixel.x), lo.y + float(p.pixel.y)),
+                                  ImVec2(lo.x + float(q.pixel.x), lo.y + float(q.pixel.y)),
+                                  boxColour);
+                }
+            }
+        }
+        if (state.edit.scene.settings.focal.enabled) {
+            drawFocalOutline(draw, state.edit.scene.focal, camera, rect);
+        }
+        // The 3D cursor.
+        const ProjectedPoint pc = project(camera, state.edit.cursorWorldMm, w, h);
+        if (pc.inFront) {
+            const ImVec2 c = toIm(dvec2(rect.x, rect.y) + pc.pixel);
+            draw->AddLine(ImVec2(c.x - 9, c.y), ImVec2(c.x + 9, c.y), kCursorColour, 2.0f);
+            draw->AddLine(ImVec2(c.x, c.y - 9), ImVec2(c.x, c.y + 9), kCursorColour, 2.0f);
+            report.cursorPx = dvec2(c.x, c.y);
+        }
+    }
+    if (state.ui.overlays) {
+        drawTriad(draw, state.orbit.pose(), rect);
+        char line[128];
+        std::snprintf(line, sizeof line, "3D  %s  %s",
+                      state.orbit.pose().orthographic ? "orthographic" : "perspective",
+                      image.status);
+        shadowText(draw, ImVec2(lo.x + 6, lo.y + 4), IM_COL32(230, 230, 230, 255), line);
+    }
+    draw->PopClipRect();
+    report.drawn = true;
+    report.panel = rect;
+    report.image = rect;
+    return changed;
+}
+
+}  // namespace focal::app

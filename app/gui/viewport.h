@@ -1,0 +1,22 @@
+// The 3D viewport (issue 6 item 1): drawn in the background draw list of its screen rect, so mouse
+// gestures reach the camera only when ImGui does not want the mouse (!io.WantCaptureMouse).
+// Shows the renderer's image when there is one, and always the volume box, 3D cursor and triad.
+#pragma once
+
+#include "app/core/app_state.h"
+#include "app/gui/gl_texture.h"
+#include "app/gui/slice_view.h"
+
+namespace focal::app {
+
+// The rendered picture to show (null when no renderer image exists yet).
+struct ViewportImage {
+    const GlTexture* texture = nullptr;
+    const char* status = "";  // e.g. "coarse 1/4" or "full"
+};
+
+// Handles orbit / pan / zoom and draws the overlays. Returns true when the camera changed.
+bool drawViewport3D(AppState& state, const ScreenRect& rect, const ViewportImage& image,
+                    ViewReport& report);
+
+}  // namespace focal::app

@@ -1,0 +1,792 @@
+// Preset JSON reader/writer: every field by name, strict types and ranges, unknown keys warned,
+// unknown enum strings refused with the valid names, --set overrides by JSON path. METHOD §0, §3,
+// §5-§6. Choices: field names follow RenderSettings::validate() ("context.boundary.ks").
+#include "io/preset_io.h"
+
+#include <charconv>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "io/io_error.h"
+
+namespace focal::io {
+
+namespace {
+
+using json = nlohmann::ordered_json;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+struct Ctx {
+    std::string file;
+    std::vector<std::string>* warnings;
+};
+
+[[noreturn]] void fail(const Ctx& c, const std::string& path, const std::string& msg) {
+    throw IoError(c.file, (path.empty() ? std::string("(top level)") : path) + ": " + msg);
+}
+
+std::string got(const json& v) {
+    std::string s = v.dump();
+    if (s.size() > 60) {
+        s = s.substr(0, 57) + "...";
+    }
+    return s;
+}
+
+std::string join(const std::string& path, const std::string& key) {
+    return path.empty() ? key : path + "." + key;
+}
+
+std::string num2s(double x) {
+    std::ostringstream s;
+    s << x;
+    return s.str();
+}
+
+struct Range {
+    double lo = -kInf;
+    double hi = kInf;
+    bool loOpen = false;
+    bool hiOpen = false;
+    bool ok(double x) const {
+        return std::isfinite(x) && (loOpen ? x > lo : x >= lo) && (hiOpen ? x < hi : x <= hi);
+    }
+    std::string text() const {
+        if (std::isinf(lo) && std::isinf(hi)) {
+            return "a finite number";
+        }
+        if (std::isinf(hi)) {
+            return std::string("a number ") + (loOpen ? "> " : ">= ") + num2s(lo);
+        }
+        if (std::isinf(lo)) {
+            return std::string("a number ") + (hiOpen ? "< " : "<= ") + num2s(hi);
+        }
+        return std::string("a number in ") + (loOpen ? "(" : "[") + num2s(lo) + ", " + num2s(hi) +
+               (hiOpen ? ")" : "]");
+    }
+};
+const Range kAny{};
+const Range kUnit{0.0, 1.0};
+Range atLeast(double lo) {
+    return Range{lo, kInf, false, false};
+}
+Range above(double lo) {
+    return Range{lo, kInf, true, false};
+}
+Range between(double lo, double hi) {
+    return Range{lo, hi, false, false};
+}
+
+// An object being read: the JSON value, its path, and the keys it may hold.
+class Obj {
+public:
+    Obj(const Ctx& ctx, const json& j, std::string path, std::vector<std::string> known)
+        : m_ctx(ctx), m_j(j), m_path(std::move(path)) {
+        if (!j.is_object()) {
+            fail(ctx, m_path, "expected an object, got " + got(j));
+        }
+        for (auto it = j.begin(); it != j.end(); ++it) {
+            if (std::find(known.begin(), known.end(), it.key()) == known.end() && ctx.warnings) {
+                ctx.warnings->push_back(ctx.file + ": unknown key " + join(m_path, it.key()) +
+                                        " (ignored)");
+            }
+        }
+    }
+    const json* get(const char* key) const {
+        const auto it = m_j.find(key);
+        return it == m_j.end() ? nullptr : &*it;
+    }
+    std::string at(const char* key) const { return join(m_path, key); }
+    const Ctx& ctx() const { return m_ctx; }
+    const std::string& path() const { return m_path; }
+
+    template <typename T>
+    void number(const char* key, T& out, const Range& r) const {
+        if (const json* v = get(key)) {
+            if (!v->is_number() || !r.ok(v->get<double>())) {
+                fail(m_ctx, at(key), "expected " + r.text() + ", got " + got(*v));
+            }
+            out = static_cast<T>(v->get<double>());
+        }
+    }
+    void integer(const char* key, int& out, long long lo, long long hi) const {
+        long long x = out;
+        integer64(key, x, lo, hi);
+        out = static_cast<int>(x);
+    }
+    void integer64(const char* key, long long& out, long long lo, long long hi) const {
+        if (const json* v = get(key)) {
+            const bool isInt = v->is_number_integer() ||
+                               (v->is_number_float() && std::isfinite(v->get<double>()) &&
+                                std::floor(v->get<double>()) == v->get<double>() &&
+                                std::abs(v->get<double>()) < 9e15);
+            const long long x =
+                isInt ? (v->is_number_integer() ? v->get<long long>()
+                                                : static_cast<long long>(v->get<double>()))
+                      : 0;
+            if (!isInt || x < lo || x > hi) {
+                fail(m_ctx, at(key),
+                     "expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) +
+                         "], got " + got(*v));
+            }
+            out = x;
+        }
+    }
+    void boolean(const char* key, bool& out) const {
+        if (const json* v = get(key)) {
+            if (!v->is_boolean()) {
+                fail(m_ctx, at(key), "expected true or false, got " + got(*v));
+            }
+            out = v->get<bool>();
+        }
+    }
+    void string(const char* key, std::string& out) const {
+        if (const json* v = get(key)) {
+            if (!v->is_string()) {
+                fail(m_ctx, at(key), "expected a string, got " + got(*v));
+            }
+            out = v->get<std::string>();
+        }
+    }
+    template <typename V>
+    void vec(const char* key, V& out, const Range& r) const {
+        if (const json* v = get(key)) {
+            constexpr int n = V::length();
+            const std::string want = "expected an array of " + std::to_string(n) + " numbers";
+            if (!v->is_array() || v->size() != static_cast<std::size_t>(n)) {
+                fail(m_ctx, at(key), want + ", got " + got(*v));
+            }
+            for (int i = 0; i < n; ++i) {
+                const json& e = (*v)[static_cast<std::size_t>(i)];
+                if (!e.is_number() || !r.ok(e.get<double>())) {
+                    fail(m_ctx, at(key) + "[" + std::to_string(i) + "]",
+                         "expected " + r.text() + ", got " + got(e));
+                }
+                out[i] = static_cast<typename V::value_type>(e.get<double>());
+            }
+        }
+    }
+    template <typename E>
+    void enumeration(const char* key, E& out,
+                     const std::function<std::optional<E>(std::string_view)>& parse,
+                     const std::string& names) const {
+        if (const json* v = get(key)) {
+            std::optional<E> e;
+            if (v->is_string()) {
+                e = parse(v->get<std::string>());
+            }
+            if (!e) {
+                fail(m_ctx, at(key), "expected one of " + names + "; got " + got(*v));
+            }
+            out = *e;
+        }
+    }
+
+private:
+    const Ctx& m_ctx;
+    const json& m_j;
+    std::string m_path;
+};
+
+template <typename E>
+std::string namesOf(std::initializer_list<E> values) {
+    std::string s;
+    for (E e : values) {
+        if (!s.empty()) {
+            s += ", ";
+        }
+        s += std::string(toString(e));
+    }
+    return s;
+}
+
+// A float as the double of its shortest decimal form, so files say 0.55 rather than
+// 0.550000011920929; reading that back as double and narrowing gives the same float.
+json jf(float f) {
+    char buf[64];
+    const auto r = std::to_chars(buf, buf + sizeof(buf), f);
+    return std::strtod(std::string(buf, r.ptr).c_str(), nullptr);
+}
+
+json vec2j(const vec3& v) {
+    return json::array({jf(v.x), jf(v.y), jf(v.z)});
+}
+json vec2j(const dvec3& v) {
+    return json::array({v.x, v.y, v.z});
+}
+
+// ---- Transfer functions ----
+
+json tfToJ(const TransferFunction& tf) {
+    json j;
+    j["name"] = tf.name;
+    j["h_ref_mm"] = jf(tf.hRefMm);
+    j["outside_objects"] = std::string(toString(tf.outside));
+    json pts = json::array();
+    for (const TfPoint& p : tf.points) {
+        pts.push_back(
+            {{"value_hu", jf(p.valueHu)}, {"colour", vec2j(p.colour)}, {"alpha", jf(p.alpha)}});
+    }
+    j["points"] = pts;
+    json objs = json::array();
+    for (const TfObject& o : tf.objects) {
+        json oj;
+        oj["name"] = o.name;
+        oj["kind"] = std::string(toString(o.kind));
+        if (o.kind == TfObjectKind::HuInterval) {
+            oj["lo_hu"] = jf(o.loHu);
+            oj["hi_hu"] = jf(o.hiHu);
+            oj["soft_edge_hu"] = jf(o.softEdgeHu);
+        } else {
+            oj["label"] = o.label;
+        }
+        oj["colour"] = vec2j(o.colour);
+        oj["opacity"] = jf(o.opacity);
+        oj["enabled"] = o.enabled;
+        objs.push_back(oj);
+    }
+    j["objects"] = objs;
+    return j;
+}
+
+TransferFunction tfFromJ(const Ctx& c, const json& j, const std::string& path) {
+    if (j.is_string()) {
+        if (auto tf = builtinTransferFunction(j.get<std::string>())) {
+            return *tf;
+        }
+        std::string names;
+        for (const auto& n : builtinTransferFunctionNames()) {
+            names += (names.empty() ? "" : ", ") + n;
+        }
+        fail(c, path, "expected a transfer function object or one of " + names + "; got " + got(j));
+    }
+    const Obj o(c, j, path, {"name", "h_ref_mm", "outside_objects", "points", "objects"});
+    TransferFunction tf;
+    o.string("name", tf.name);
+    o.number("h_ref_mm", tf.hRefMm, above(0.0));
+    o.enumeration<OutsideObjects>("outside_objects", tf.outside, outsideObjectsFromString,
+                                  namesOf({OutsideObjects::BaseTf, OutsideObjects::Transparent}));
+    if (const json* pts = o.get("points")) {
+        if (!pts->is_array()) {
+            fail(c, o.at("points"), "expected an array of control points, got " + got(*pts));
+        }
+        for (std::size_t i = 0; i < pts->size(); ++i) {
+            const std::string at = o.at("points") + "[" + std::to_string(i) + "]";
+            const Obj p(c, (*pts)[i], at, {"value_hu", "colour", "alpha"});
+            TfPoint tp;
+            if (!p.get("value_hu")) {
+                fail(c, p.at("value_hu"), "missing (every control point needs a value)");
+            }
+            p.number("value_hu", tp.valueHu, kAny);
+            p.vec("colour", tp.colour, kUnit);
+            p.number("alpha", tp.alpha, kUnit);
+            if (!tf.points.empty() && tp.valueHu < tf.points.back().valueHu) {
+                fail(c, p.at("value_hu"),
+                     "expected a number >= " + num2s(tf.points.back().valueHu) +
+                         " (points are sorted by value), got " + num2s(tp.valueHu));
+            }
+            tf.points.push_back(tp);
+        }
+    }
+    if (const json* objs = o.get("objects")) {
+        if (!objs->is_array()) {
+            fail(c, o.at("objects"), "expected an array of objects, got " + got(*objs));
+        }
+        for (std::size_t i = 0; i < objs->size(); ++i) {
+            const std::string at = o.at("objects") + "[" + std::to_string(i) + "]";
+            const Obj p(c, (*objs)[i], at,
+                        {"name", "kind", "lo_hu", "hi_hu", "soft_edge_hu", "label", "colour",
+                         "opacity", "enabled"});
+            TfObject to;
+            p.string("name", to.name);
+            p.enumeration<TfObjectKind>("kind", to.kind, tfObjectKindFromString,
+                                        namesOf({TfObjectKind::HuInterval, TfObjectKind::Label}));
+            p.number("lo_hu", to.loHu, kAny);
+            p.number("hi_hu", to.hiHu, kAny);
+            p.number("soft_edge_hu", to.softEdgeHu, atLeast(0.0));
+            p.integer("label", to.label, 0, TransferFunction::kMaxLabel);
+            p.vec("colour", to.colour, kUnit);
+            p.number("opacity", to.opacity, kUnit);
+            p.boolean("enabled", to.enabled);
+            if (to.kind == TfObjectKind::HuInterval && to.hiHu < to.loHu) {
+                fail(c, p.at("hi_hu"),
+                     "expected a number >= lo_hu (" + num2s(to.loHu) + "), got " + num2s(to.hiHu));
+            }
+            tf.objects.push_back(to);
+        }
+    }
+    const auto errors = tf.validate();  // a last guard: the checks above should catch all
+    if (!errors.empty()) {
+        fail(c, path, errors.front());
+    }
+    return tf;
+}
+
+// ---- Camera ----
+
+json cameraToJ(CameraPlacement placement, const Camera& cam) {
+    json j;
+    j["placement"] = std::string(toString(placement));
+    j["projection"] = std::string(toString(cam.projection));
+    j["eye_mm"] = vec2j(cam.eyeMm);
+    j["target_mm"] = vec2j(cam.targetMm);
+    j["up"] = vec2j(cam.up);
+    j["fov_y_deg"] = cam.fovYDeg;
+    j["ortho_height_mm"] = cam.orthoHeightMm;
+    j["near_mm"] = cam.nearMm;
+    return j;
+}
+
+void cameraFromJ(const Ctx& c, const json& j, CameraPlacement& placement, Camera& cam) {
+    const Obj o(c, j, "camera",
+                {"placement", "projection", "eye_mm", "target_mm", "up", "fov_y_deg",
+                 "ortho_height_mm", "near_mm"});
+    o.enumeration<CameraPlacement>(
+        "placement", placement, cameraPlacementFromString,
+        namesOf({CameraPlacement::Explicit, CameraPlacement::Anchor, CameraPlacement::Fit}));
+    o.enumeration<Projection>("projection", cam.projection, projectionFromString,
+                              namesOf({Projection::Perspective, Projection::Orthographic}));
+    o.vec("eye_mm", cam.eyeMm, kAny);
+    o.vec("target_mm", cam.targetMm, kAny);
+    o.vec("up", cam.up, kAny);
+    o.number("fov_y_deg", cam.fovYDeg, Range{0.0, 180.0, true, true});
+    o.number("ortho_height_mm", cam.orthoHeightMm, above(0.0));
+    o.number("near_mm", cam.nearMm, kAny);
+    if (placement != CameraPlacement::Anchor) {
+        if (auto why = cam.validate()) {
+            fail(c, "camera", *why);
+        }
+    }
+}
+
+// ---- Focal shape ----
+
+json shapeToJ(const FocalShape& s) {
+    json j;
+    j["kind"] = std::string(toString(s.kind()));
+    j["centre_mm"] = vec2j(s.pose().centreMm);
+    j["size_mm"] = vec2j(s.pose().sizeMm);
+    j["rotation_deg"] = vec2j(eulerDegFromRotation(s.pose().rotation));
+    if (const auto* w = std::get_if<Wedge>(&s.params())) {
+        j["opening_deg"] = w->openingDeg;
+        j["profile"] = std::string(toString(w->profile));
+    }
+    return j;
+}
+
+FocalShape shapeFromJ(const Ctx& c, const json& j, const std::string& path) {
+    const Obj o(c, j, path,
+                {"kind", "centre_mm", "size_mm", "rotation_deg", "opening_deg", "profile"});
+    ShapeKind kind = ShapeKind::Sphere;
+    o.enumeration<ShapeKind>("kind", kind, shapeKindFromString,
+                             namesOf({ShapeKind::Sphere, ShapeKind::Ellipsoid, ShapeKind::Box,
+                                      ShapeKind::Cylinder, ShapeKind::Wedge}));
+    Pose pose;
+    dvec3 rotDeg(0.0);
+    o.vec("centre_mm", pose.centreMm, kAny);
+    o.vec("size_mm", pose.sizeMm, atLeast(0.0));
+    o.vec("rotation_deg", rotDeg, kAny);
+    pose.rotation = rotationFromEulerDeg(rotDeg);
+    Wedge wedge;
+    o.number("opening_deg", wedge.openingDeg, between(0.0, 180.0));
+    o.enumeration<WedgeProfile>("profile", wedge.profile, wedgeProfileFromString,
+                                namesOf({WedgeProfile::Sector, WedgeProfile::Prism}));
+    if (kind != ShapeKind::Wedge && (o.get("opening_deg") || o.get("profile")) && c.warnings) {
+        c.warnings->push_back(c.file + ": " + path +
+                              ".opening_deg / profile apply to a wedge only (ignored)");
+    }
+    ShapeParams params;
+    switch (kind) {
+        case ShapeKind::Sphere:
+            params = Sphere{};
+            break;
+        case ShapeKind::Ellipsoid:
+            params = Ellipsoid{};
+            break;
+        case ShapeKind::Box:
+            params = Box{};
+            break;
+        case ShapeKind::Cylinder:
+            params = Cylinder{};
+            break;
+        case ShapeKind::Wedge:
+            params = wedge;
+            break;
+    }
+    return FocalShape(pose, params);
+}
+
+// ---- Settings ----
+
+json isoToJ(const IsoSettings& s) {
+    return {{"value", jf(s.valueHu)}, {"colour", vec2j(s.colour)}, {"opacity", jf(s.opacity)}};
+}
+
+void isoFromJ(const Ctx& c, const json& j, const std::string& path, IsoSettings& s) {
+    const Obj o(c, j, path, {"value", "colour", "opacity"});
+    o.number("value", s.valueHu, kAny);
+    o.vec("colour", s.colour, kUnit);
+    o.number("opacity", s.opacity, kUnit);
+}
+
+json presetToJ(const Preset& p) {
+    const RenderSettings& s = p.settings;
+    json j;
+    j["version"] = kPresetVersion;
+    j["name"] = p.name;
+    j["description"] = p.description;
+    j["image"] = {{"width", p.image.width},
+                  {"height", p.image.height},
+                  {"background", vec2j(p.image.background)}};
+    j["camera"] = cameraToJ(p.cameraPlacement, p.camera);
+    j["sampling"] = {{"step_mm", jf(s.sampling.stepMm)},
+                     {"jitter", s.sampling.jitter},
+                     {"early_termination", jf(s.sampling.earlyTerminationEps)},
+                     {"reference", s.sampling.reference},
+                     {"seed", s.sampling.seed}};
+    const auto& cx = s.context;
+    j["context"] = {
+        {"mode", std::string(toString(cx.mode))},
+        {"front", std::string(toString(cx.front))},
+        {"ghost", jf(cx.ghostFactor)},
+        {"shading", cx.shading},
+        {"boundary",
+         {{"kn", jf(cx.boundary.kn)},
+          {"ks", jf(cx.boundary.ks)},
+          {"n", jf(cx.boundary.n)},
+          {"soft_mask", cx.boundary.softMask}}},
+        {"dmip",
+         {{"kd", jf(cx.dmip.kd)},
+          {"window_lo", jf(cx.dmip.windowLoHu)},
+          {"window_hi", jf(cx.dmip.windowHiHu)},
+          {"opacity_scale", jf(cx.dmip.opacityScale)},
+          {"colour_lo", vec2j(cx.dmip.colourLo)},
+          {"colour_hi", vec2j(cx.dmip.colourHi)}}},
+        {"iso", isoToJ(cx.iso)},
+        {"tf", tfToJ(p.contextTf)},
+    };
+    const auto& f = s.focal;
+    j["focal"] = {
+        {"enabled", f.enabled},
+        {"mode", std::string(toString(f.mode))},
+        {"shading", f.shading},
+        {"iso", isoToJ(f.iso)},
+        {"mip", {{"opacity_scale", jf(f.mip.opacityScale)}}},
+        {"outline_width_px", jf(f.outlineWidthPx)},
+        {"outline_colour", vec2j(f.outlineColour)},
+        {"tf", tfToJ(p.focalTf)},
+    };
+    if (p.focalShape) {
+        j["focal"]["shape"] = shapeToJ(*p.focalShape);
+    }
+    j["skip"] = {{"bricks", s.skip.bricks}, {"brick_size", s.skip.brickSize}};
+    j["lighting"] = {{"ambient", jf(s.lighting.ambient)},
+                     {"diffuse", jf(s.lighting.diffuse)},
+                     {"specular", jf(s.lighting.specular)},
+                     {"shininess", jf(s.lighting.shininess)}};
+    j["debug"] = std::string(toString(s.debug));
+    return j;
+}
+
+void checkVersion(const Ctx& c, const json& root) {
+    const auto it = root.find("version");
+    if (it == root.end()) {
+        fail(c, "version", "missing (expected " + std::to_string(kPresetVersion) + ")");
+    }
+    if (!it->is_number_integer() || it->get<long long>() != kPresetVersion) {
+        fail(c, "version",
+             "expected " + std::to_string(kPresetVersion) + " (the schema this build reads), got " +
+                 got(*it));
+    }
+}
+
+Preset presetFromJ(const Ctx& c, const json& root) {
+    if (!root.is_object()) {
+        fail(c, "", "expected a JSON object, got " + got(root));
+    }
+    checkVersion(c, root);
+    const Obj top(c, root, "",
+                  {"version", "name", "description", "image", "camera", "sampling", "context",
+                   "focal", "skip", "lighting", "debug"});
+    Preset p;
+    RenderSettings& s = p.settings;
+    top.string("name", p.name);
+    top.string("description", p.description);
+    if (const json* v = top.get("image")) {
+        const Obj o(c, *v, "image", {"width", "height", "background"});
+        o.integer("width", p.image.width, 1, 16384);
+        o.integer("height", p.image.height, 1, 16384);
+        o.vec("background", p.image.background, kUnit);
+    }
+    if (const json* v = top.get("camera")) {
+        cameraFromJ(c, *v, p.cameraPlacement, p.camera);
+    }
+    if (const json* v = top.get("sampling")) {
+        const Obj o(c, *v, "sampling",
+                    {"step_mm", "jitter", "early_termination", "reference", "seed"});
+        o.number("step_mm", s.sampling.stepMm, between(1e-6, 1e4));
+        o.boolean("jitter", s.sampling.jitter);
+        o.number("early_termination", s.sampling.earlyTerminationEps, kUnit);
+        o.boolean("reference", s.sampling.reference);
+        long long seed = s.sampling.seed;
+        o.integer64("seed", seed, 0, 4294967295LL);
+        s.sampling.seed = static_cast<std::uint32_t>(seed);
+    }
+    if (const json* v = top.get("context")) {
+        const Obj o(c, *v, "context",
+                    {"mode", "front", "ghost", "shading", "boundary", "dmip", "iso", "tf"});
+        auto& cx = s.context;
+        o.enumeration<ContextMode>("mode", cx.mode, contextModeFromString,
+                                   validNames<ContextMode>());
+        o.enumeration<FrontTreatment>("front", cx.front, frontTreatmentFromString,
+                                      validNames<FrontTreatment>());
+        o.number("ghost", cx.ghostFactor, kUnit);
+        o.boolean("shading", cx.shading);
+        if (const json* b = o.get("boundary")) {
+            const Obj ob(c, *b, "context.boundary", {"kn", "ks", "n", "soft_mask"});
+            ob.number("kn", cx.boundary.kn, between(0.0, 100.0));
+            ob.number("ks", cx.boundary.ks, between(0.0, 100.0));
+            ob.number("n", cx.boundary.n, between(0.0, 256.0));
+            ob.boolean("soft_mask", cx.boundary.softMask);
+        }
+        if (const json* d = o.get("dmip")) {
+            const Obj od(
+                c, *d, "context.dmip",
+                {"kd", "window_lo", "window_hi", "opacity_scale", "colour_lo", "colour_hi"});
+            od.number("kd", cx.dmip.kd, kUnit);
+            od.number("window_lo", cx.dmip.windowLoHu, kAny);
+            od.number("window_hi", cx.dmip.windowHiHu, kAny);
+            od.number("opacity_scale", cx.dmip.opacityScale, kUnit);
+            od.vec("colour_lo", cx.dmip.colourLo, kUnit);
+            od.vec("colour_hi", cx.dmip.colourHi, kUnit);
+            if (!(cx.dmip.windowHiHu > cx.dmip.windowLoHu)) {
+                fail(c, "context.dmip.window_hi",
+                     "expected a number > window_lo (" + num2s(cx.dmip.windowLoHu) + "), got " +
+                         num2s(cx.dmip.windowHiHu));
+            }
+        }
+        if (const json* i = o.get("iso")) {
+            isoFromJ(c, *i, "context.iso", cx.iso);
+        }
+        if (const json* t = o.get("tf")) {
+            p.contextTf = tfFromJ(c, *t, "context.tf");
+        }
+    }
+    if (const json* v = top.get("focal")) {
+        const Obj o(c, *v, "focal",
+                    {"enabled", "mode", "shading", "iso", "mip", "outline_width_px",
+                     "outline_colour", "tf", "shape"});
+        auto& f = s.focal;
+        o.boolean("enabled", f.enabled);
+        o.enumeration<FocalMode>("mode", f.mode, focalModeFromString, validNames<FocalMode>());
+        o.boolean("shading", f.shading);
+        if (const json* i = o.get("iso")) {
+            isoFromJ(c, *i, "focal.iso", f.iso);
+        }
+        if (const json* m = o.get("mip")) {
+            const Obj om(c, *m, "focal.mip", {"opacity_scale"});
+            om.number("opacity_scale", f.mip.opacityScale, kUnit);
+        }
+        o.number("outline_width_px", f.outlineWidthPx, between(0.0, 16.0));
+        o.vec("outline_colour", f.outlineColour, kUnit);
+        if (const json* t = o.get("tf")) {
+            p.focalTf = tfFromJ(c, *t, "focal.tf");
+        }
+        if (const json* sh = o.get("shape")) {
+            if (!sh->is_null()) {
+                p.focalShape = shapeFromJ(c, *sh, "focal.shape");
+            }
+        }
+    }
+    if (const json* v = top.get("skip")) {
+        const Obj o(c, *v, "skip", {"bricks", "brick_size"});
+        o.boolean("bricks", s.skip.bricks);
+        o.integer("brick_size", s.skip.brickSize, 2, 64);
+    }
+    if (const json* v = top.get("lighting")) {
+        const Obj o(c, *v, "lighting", {"ambient", "diffuse", "specular", "shininess"});
+        o.number("ambient", s.lighting.ambient, kUnit);
+        o.number("diffuse", s.lighting.diffuse, kUnit);
+        o.number("specular", s.lighting.specular, kUnit);
+        o.number("shininess", s.lighting.shininess, between(1.0, 1024.0));
+    }
+    top.enumeration<DebugView>("debug", s.debug, debugViewFromString, validNames<DebugView>());
+    // The renderer's own guard; the ranges above are its ranges, so this normally says nothing.
+    for (const std::string& w : s.validate()) {
+        if (c.warnings) {
+            c.warnings->push_back(c.file + ": " + w);
+        }
+    }
+    return p;
+}
+
+json parseText(const Ctx& c, const std::string& text) {
+    try {
+        return json::parse(text);
+    } catch (const json::parse_error& e) {
+        throw IoError(c.file, std::string("malformed JSON: ") + e.what());
+    }
+}
+
+void applyOverride(const Ctx& c, json& root, const std::string& assignment) {
+    const auto eq = assignment.find('=');
+    if (eq == std::string::npos || eq == 0) {
+        throw IoError(c.file,
+                      "--set " + assignment + ": expected key=value (e.g. context.mode=dmip)");
+    }
+    const std::string key = assignment.substr(0, eq);
+    const std::string text = assignment.substr(eq + 1);
+    json value;
+    try {
+        value = json::parse(text);
+    } catch (const json::parse_error&) {
+        value = text;  // a bare word: a string (enum names, names)
+    }
+    json* node = &root;
+    std::size_t start = 0;
+    while (true) {
+        const auto dot = key.find('.', start);
+        const std::string part =
+            key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+        if (part.empty()) {
+            throw IoError(c.file, "--set " + assignment + ": empty key segment");
+        }
+        if (!node->is_object()) {
+            throw IoError(c.file, "--set " + assignment + ": " + key.substr(0, start - 1) +
+                                      " is not an object");
+        }
+        if (dot == std::string::npos) {
+            (*node)[part] = value;
+            break;
+        }
+        node = &(*node)[part];
+        if (node->is_null()) {
+            *node = json::object();
+        }
+        start = dot + 1;
+    }
+}
+
+std::string readFile(const std::filesystem::path& path) {
+    std::ifstream f(path, std::ios::binary);
+    if (!f) {
+        throw IoError(path.string(), "cannot open (no such file or not readable)");
+    }
+    std::ostringstream s;
+    s << f.rdbuf();
+    return s.str();
+}
+
+void writeFile(const std::filesystem::path& path, const std::string& text) {
+    std::ofstream f(path, std::ios::binary | std::ios::trunc);
+    if (!f) {
+        throw IoError(path.string(), "cannot open for writing (is the directory writable?)");
+    }
+    f << text;
+    if (!f) {
+        throw IoError(path.string(), "write failed (disk full?)");
+    }
+}
+
+}  // namespace
+
+PresetLoad parsePreset(const std::string& jsonText, const std::string& sourceName,
+                       const std::vector<std::string>& overrides) {
+    PresetLoad out;
+    const Ctx c{sourceName, &out.warnings};
+    json root = parseText(c, jsonText);
+    if (!root.is_object()) {
+        fail(c, "", "expected a JSON object, got " + got(root));
+    }
+    for (const std::string& o : overrides) {
+        applyOverride(c, root, o);
+    }
+    out.preset = presetFromJ(c, root);
+    // An override that landed on an unknown key would silently do nothing: refuse it.
+    for (const std::string& o : overrides) {
+        const std::string key = o.substr(0, o.find('='));
+        for (const std::string& w : out.warnings) {
+            const std::string tag = ": unknown key ";
+            const auto at = w.find(tag);
+            if (at == std::string::npos) {
+                continue;
+            }
+            const std::string unknown =
+                w.substr(at + tag.size(), w.rfind(" (ignored)") - at - tag.size());
+            if (key == unknown || key.rfind(unknown + ".", 0) == 0) {
+                throw IoError(sourceName, "--set " + o + ": unknown key " + unknown);
+            }
+        }
+    }
+    return out;
+}
+
+PresetLoad loadPreset(const std::filesystem::path& path,
+                      const std::vector<std::string>& overrides) {
+    return parsePreset(readFile(path), path.string(), overrides);
+}
+
+std::string presetToJson(const Preset& preset) {
+    return presetToJ(preset).dump(2) + "\n";
+}
+
+void savePreset(const std::filesystem::path& path, const Preset& preset) {
+    writeFile(path, presetToJson(preset));
+}
+
+TransferFunction parseTransferFunction(const std::string& jsonText, const std::string& sourceName,
+                                       std::vector<std::string>* warnings) {
+    std::vector<std::string> local;
+    const Ctx c{sourceName, warnings ? warnings : &local};
+    const json root = parseText(c, jsonText);
+    if (!root.is_object()) {
+        fail(c, "", "expected a JSON object, got " + got(root));
+    }
+    checkVersion(c, root);
+    const Obj top(c, root, "", {"version", "transfer_function"});
+    const json* tf = top.get("transfer_function");
+    if (!tf) {
+        fail(c, "transfer_function", "missing");
+    }
+    return tfFromJ(c, *tf, "transfer_function");
+}
+
+std::string transferFunctionToJson(const TransferFunction& tf) {
+    json j;
+    j["version"] = kPresetVersion;
+    j["transfer_function"] = tfToJ(tf);
+    return j.dump(2) + "\n";
+}
+
+Camera resolveCamera(const Preset& preset, const Volume& volume, double aspect) {
+    return placeCamera(preset.cameraPlacement, preset.camera, volume.centreWorld(),
+                       volume.boundingRadiusMm(), aspect);
+}
+
+FocalShape resolveFocalShape(const FocalShape& relative, const Volume& volume) {
+    Pose pose = relative.pose();
+    pose.centreMm += volume.centreWorld();
+    return FocalShape(pose, relative.params());
+}
+
+std::vector<std::string> builtinTransferFunctionNames() {
+    return {tfPresetSoftTissue().name, tfPresetContrastVessels().name, tfPresetBone().name,
+            tfPresetAnchorVtk().name};
+}
+
+std::optional<TransferFunction> builtinTransferFunction(const std::string& name) {
+    for (const TransferFunction& tf :
+         {tfPresetSoftTissue(), tfPresetContrastVessels(), tfPresetBone(), tfPresetAnchorVtk()}) {
+        if (tf.name == name) {
+            return tf;
+        }
+    }
+    return std::nullopt;
+}
+
+}  // namespace focal::io

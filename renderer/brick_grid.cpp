@@ -1,0 +1,105 @@
+// BrickGrid: per-brick value range, max |g| and any-mask over the brick plus a one-voxel apron.
+// METHOD §7: apron [B·b - 1, B·b + B] per axis, clamped, so a sample in a border cell is covered.
+// Choices: NaN voxels are ignored in the range (Inf kept: conservative); parallel over brick rows.
+#include "renderer/brick_grid.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <limits>
+
+#include "renderer/check.h"
+#include "renderer/feature_volumes.h"
+#include "renderer/smoothing.h"
+
+namespace focal {
+
+namespace {
+
+template <typename T>
+void rangeOf(const T* data, const Volume& v, ivec3 lo, ivec3 hi, float& mn, float& mx) {
+    for (int k = lo.z; k <= hi.z; ++k) {
+        for (int j = lo.y; j <= hi.y; ++j) {
+            const T* row = data + v.linearIndex(0, j, k);
+            for (int i = lo.x; i <= hi.x; ++i) {
+                const auto x = static_cast<float>(row[i]);
+                mn = x < mn ? x : mn;  // NaN compares false: ignored
+                mx = x > mx ? x : mx;
+            }
+        }
+    }
+}
+
+}  // namespace
+
+BrickGrid BrickGrid::build(const Volume& volume, const FeatureVolumes* features, int brickSize,
+                           const ProgressCallback& progress) {
+    FOCAL_CHECK(brickSize >= 1, "brick size >= 1");
+    BrickGrid g;
+    g.m_brickSize = brickSize;
+    g.m_volumeDims = volume.dims();
+    const ivec3 n = volume.dims();
+    g.m_counts = (n + brickSize - 1) / brickSize;
+    const float* mag = features != nullptr ? features->magnitudeData() : nullptr;
+    const std::uint8_t* mask = features != nullptr ? features->maskData() : nullptr;
+    if (features != nullptr) {
+        FOCAL_CHECK(features->dims() == n, "features match the volume");
+    }
+    g.m_hasMagnitude = mag != nullptr;
+    g.m_hasMask = mask != nullptr;
+    g.m_bricks.resize(static_cast<std::size_t>(g.brickCount()));
+    const int brickRows = g.m_counts.y * g.m_counts.z;
+    detail::StageProgress pr(progress, "bricks", 0.0, 1.0, static_cast<std::size_t>(brickRows));
+    tbb::parallel_for(
+        tbb::blocked_range<int>(0, brickRows), [&](const tbb::blocked_range<int>& rg) {
+            for (int r = rg.begin(); r != rg.end(); ++r) {
+                if (pr.cancelled()) {
+                    return;
+                }
+                const int by = r % g.m_counts.y;
+                const int bz = r / g.m_counts.y;
+                for (int bx = 0; bx < g.m_counts.x; ++bx) {
+                    const ivec3 b(bx, by, bz);
+                    const ivec3 lo = glm::max(b * brickSize - 1, ivec3(0));
+                    const ivec3 hi = glm::min(b * brickSize + brickSize, n - 1);
+                    BrickInfo info;
+                    info.minValue = std::numeric_limits<float>::infinity();
+                    info.maxValue = -std::numeric_limits<float>::infinity();
+                    if (volume.voxelType() == VoxelType::Int16) {
+                        rangeOf(volume.int16Voxels().data(), volume, lo, hi, info.minValue,
+                                info.maxValue);
+                    } else {
+                        rangeOf(volume.floatVoxels().data(), volume, lo, hi, info.minValue,
+                                info.maxValue);
+                    }
+                    if (!(info.minValue <= info.maxValue)) {
+                        info.minValue = 1.0f;  // no finite value: an empty range (min > max)
+                        info.maxValue = 0.0f;
+                    }
+                    float mg = 0.0f;
+                    bool any = false;
+                    for (int k = lo.z; k <= hi.z; ++k) {
+                        for (int j = lo.y; j <= hi.y; ++j) {
+                            const std::size_t base = volume.linearIndex(0, j, k);
+                            for (int i = lo.x; i <= hi.x; ++i) {
+                                const std::size_t v = base + static_cast<std::size_t>(i);
+                                if (mag != nullptr)
+                                    mg = std::max(mg, mag[v]);
+                                if (mask != nullptr)
+                                    any = any || mask[v] != 0;
+                            }
+                        }
+                    }
+                    info.maxMagnitude = mg;
+                    info.anyMask = any;
+                    g.m_bricks[static_cast<std::size_t>(g.brickId(bx, by, bz))] = info;
+                }
+                pr.advance(1);
+            }
+        });
+    pr.finish();
+    return g;
+}
+
+}  // namespace focal

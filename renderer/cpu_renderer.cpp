@@ -1,0 +1,410 @@
+// CpuRenderer (METHOD §1, §4, §7, §8): per frame it resolves the settings (reference mode), bakes
+// the TF LUTs and the per-brick visibility tables, then traces each pixel of a fixed 16 x 16 tile
+// grid in parallel. Counters are integers summed per tile; no allocation or virtual call per
+// sample.
+#include "renderer/cpu_renderer.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <chrono>
+#include <cmath>
+
+#include "renderer/hash.h"
+#include "renderer/modes/modes.h"
+#include "renderer/segments.h"
+
+namespace focal {
+
+FeatureRequest requiredFeatures(const RenderSettings& s) {
+    FeatureRequest r;
+    const ContextMode m = s.context.mode;
+    r.mask = m == ContextMode::Boundary || m == ContextMode::Dmip || s.debug == DebugView::Mask;
+    r.gradient =
+        (m == ContextMode::Boundary && (s.context.boundary.ks > 0.0f || s.context.shading)) ||
+        (m == ContextMode::Dvr && s.context.shading);
+    return r;
+}
+
+namespace {
+
+using kernel::FrameKernel;
+using kernel::RayKernel;
+using kernel::RayRecord;
+
+double msSince(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// Everything resolved once per frame, independent of T and V.
+struct FrameSetup {
+    RenderSettings s;
+    const Volume* volume = nullptr;
+    const FeatureVolumes* features = nullptr;
+    const BrickGrid* bricks = nullptr;  // null when skipping is off
+    const Volume* labels = nullptr;
+    const FocalShape* shape = nullptr;  // null: no focal region this frame
+    bool doublePath = false;
+    double stepMm = 1.0;
+    double gradEps = 0.0;
+    TransferFunction emptyTf;
+    const TransferFunction* contextTf = nullptr;
+    const TransferFunction* focalTf = nullptr;
+    TfLut ownContextLut;
+    TfLut ownFocalLut;
+    const TfLut* contextLut = nullptr;
+    const TfLut* focalLut = nullptr;
+    std::vector<std::uint8_t> contextVisible;
+    std::vector<std::uint8_t> focalVisible;
+    DBox3 indexBox;
+    dvec3 eye{0.0};
+    dvec3 viewAxis{0.0, 0.0, 1.0};
+    double zNear = 0.0;
+    double zFar = 1.0;
+    std::uint64_t bricksVisible = 0;
+};
+
+bool brickHasFinite(const BrickInfo& b) {
+    return b.minValue <= b.maxValue;
+}
+
+void buildVisibility(FrameSetup& f) {
+    if (f.bricks == nullptr) {
+        return;
+    }
+    const BrickGrid& g = *f.bricks;
+    const int n = g.brickCount();
+    const ContextMode mode = f.s.context.mode;
+    const bool needMask = mode == ContextMode::Boundary && g.hasMask();
+    f.contextVisible.assign(static_cast<std::size_t>(n), 0);
+    f.focalVisible.assign(static_cast<std::size_t>(n), 0);
+    std::uint64_t visible = 0;
+    for (int id = 0; id < n; ++id) {
+        const BrickInfo& b = g.brick(id);
+        // A brick with no finite voxel classifies every sample as transparent (NaN -> alpha 0).
+        const bool finite = brickHasFinite(b);
+        const bool ctx = finite && !f.contextLut->transparentOver(b.minValue, b.maxValue) &&
+                         (!needMask || b.anyMask);
+        const bool foc = finite && !f.focalLut->transparentOver(b.minValue, b.maxValue);
+        f.contextVisible[static_cast<std::size_t>(id)] = ctx ? 1 : 0;
+        f.focalVisible[static_cast<std::size_t>(id)] = foc ? 1 : 0;
+        visible += ctx ? 1u : 0u;
+    }
+    f.bricksVisible = visible;
+}
+
+// Resolves settings and tables; returns false when there is nothing to render.
+bool setupFrame(const RenderInputs& in, const RenderSettings& settings, bool forceDouble,
+                FrameSetup& f) {
+    if (in.volume == nullptr) {
+        return false;
+    }
+    f.s = settings;
+    f.s.validate();
+    const Volume& vol = *in.volume;
+    f.volume = &vol;
+    f.features = in.features;
+    f.labels = in.labels;
+    f.shape = f.s.focal.enabled && in.focalShape != nullptr && !in.focalShape->isEmpty()
+                  ? in.focalShape
+                  : nullptr;
+    const double sMin = vol.minSpacingMm();
+    SamplingSettings& smp = f.s.sampling;
+    if (smp.reference) {
+        f.doublePath = true;
+        f.stepMm = sMin / 16.0;
+        smp.jitter = false;
+        smp.earlyTerminationEps = 0.0f;
+        f.s.skip.bricks = false;
+    } else {
+        f.doublePath = forceDouble;
+        f.stepMm = std::fmax(static_cast<double>(smp.stepMm), 1e-4 * sMin);
+    }
+    f.contextTf = in.contextTf != nullptr ? in.contextTf : &f.emptyTf;
+    f.focalTf = in.focalTf != nullptr ? in.focalTf : f.contextTf;
+    if (in.contextLut != nullptr && in.contextTf != nullptr) {
+        f.contextLut = in.contextLut;
+    } else {
+        f.ownContextLut = TfLut(*f.contextTf);
+        f.contextLut = &f.ownContextLut;
+    }
+    if (in.focalLut != nullptr && in.focalTf != nullptr) {
+        f.focalLut = in.focalLut;
+    } else if (f.focalTf == f.contextTf) {
+        f.focalLut = f.contextLut;
+    } else {
+        f.ownFocalLut = TfLut(*f.focalTf);
+        f.focalLut = &f.ownFocalLut;
+    }
+    const bool skipUsable = f.s.skip.bricks && !f.doublePath && in.bricks != nullptr &&
+                            !in.bricks->empty() && in.bricks->volumeDims() == vol.dims();
+    f.bricks = skipUsable ? in.bricks : nullptr;
+    buildVisibility(f);
+
+    f.gradEps = in.features != nullptr
+                    ? static_cast<double>(in.features->epsilon())
+                    : 1e-6 * static_cast<double>(vol.maxValue() - vol.minValue()) / sMin;
+    const ivec3 n = vol.dims();
+    f.indexBox = DBox3{dvec3(-0.5), dvec3(n) - dvec3(0.5)};
+    return true;
+}
+
+void setupDepth(const CameraFrame& cam, FrameSetup& f) {
+    f.eye = cam.eyeMm;
+    f.viewAxis = cam.forward;
+    double lo = kInfinity;
+    double hi = -kInfinity;
+    for (int c = 0; c < 8; ++c) {
+        const dvec3 idx((c & 1) ? f.indexBox.hi.x : f.indexBox.lo.x,
+                        (c & 2) ? f.indexBox.hi.y : f.indexBox.lo.y,
+                        (c & 4) ? f.indexBox.hi.z : f.indexBox.lo.z);
+        const double z = glm::dot(f.volume->worldFromIndex(idx) - f.eye, f.viewAxis);
+        lo = std::fmin(lo, z);
+        hi = std::fmax(hi, z);
+    }
+    f.zNear = lo;
+    f.zFar = hi > lo ? hi : lo + 1.0;
+}
+
+template <typename T, typename V>
+FrameKernel<T, V> makeKernel(const FrameSetup& f, const V* voxels) {
+    FrameKernel<T, V> k;
+    k.field = kernel::VoxelSampler<V, T>::make(voxels, f.volume->dims());
+    k.volume = f.volume;
+    k.features = f.features;
+    k.bricks = f.bricks;
+    k.context = kernel::Classifier<T>{f.contextLut, f.contextTf, nullptr,
+                                      static_cast<T>(f.contextTf->hRefMm)};
+    k.focal =
+        kernel::Classifier<T>{f.focalLut, f.focalTf, nullptr, static_cast<T>(f.focalTf->hRefMm)};
+    if (f.labels != nullptr && f.labels->dims() == f.volume->dims()) {
+        if (f.contextTf->hasLabelObjects()) {
+            k.context.labels = f.labels;
+        }
+        if (f.focalTf->hasLabelObjects()) {
+            k.focal.labels = f.labels;
+        }
+    }
+    if (!(k.context.hRefMm > T(0))) {
+        k.context.hRefMm = T(1);
+    }
+    if (!(k.focal.hRefMm > T(0))) {
+        k.focal.hRefMm = T(1);
+    }
+    k.contextVisible = f.bricks != nullptr ? f.contextVisible.data() : nullptr;
+    k.focalVisible = f.bricks != nullptr ? f.focalVisible.data() : nullptr;
+    k.ctx = f.s.context;
+    k.foc = f.s.focal;
+    k.light = f.s.lighting;
+    k.terminationEps = static_cast<T>(f.s.sampling.earlyTerminationEps);
+    k.gradEps = static_cast<T>(f.gradEps);
+    k.gradWorldFromIndex = glm::transpose(f.volume->indexFromWorldLinear());
+    k.voxelMm = f.volume->minSpacingMm();
+    return k;
+}
+
+template <typename T, typename V>
+RgbaT<T> tracePixel(const FrameKernel<T, V>& fk, const FrameSetup& f, const DRay& wr, double jitter,
+                    FrameCounters& counters, RayRecord& record, int* segCount) {
+    const dmat3& ainv = f.volume->indexFromWorldLinear();
+    const dvec3 oIdx = f.volume->indexFromWorld(wr.origin);
+    const dvec3 dIdx = ainv * wr.direction;
+    const DInterval box = clipRayToBox(DRay{oIdx, dIdx}, f.indexBox);
+    std::optional<DInterval> focal;
+    if (f.shape != nullptr && !box.empty()) {
+        focal = f.shape->intersect(wr);
+    }
+    const SegmentList segs =
+        buildSegments(box, focal, f.s.context.mode, f.s.context.front, f.s.context.ghostFactor);
+    if (segCount != nullptr) {
+        *segCount = segs.count;
+    }
+    if (segs.count == 0) {
+        return {};
+    }
+    ++counters.raysCast;
+    RayKernel<T> rk;
+    rk.oIdx = kernel::Vec3<T>(oIdx);
+    rk.dIdx = kernel::Vec3<T>(dIdx);
+    rk.dirWorld = kernel::Vec3<T>(wr.direction);
+    rk.lattice = RayLattice(f.stepMm, jitter);
+    rk.dIdxLength = glm::length(dIdx);
+    const double range = f.zFar - f.zNear;
+    rk.depthOffset = (glm::dot(wr.origin - f.eye, f.viewAxis) - f.zNear) / range;
+    rk.depthRate = glm::dot(wr.direction, f.viewAxis) / range;
+
+    if (f.s.debug != DebugView::None) {
+        return kernel::debugPixel(fk, rk, segs, f.s.debug, counters);
+    }
+    AccumulatorT<T> acc;
+    for (const Segment& s : segs) {
+        if (s.role == SegmentRole::Focal) {
+            kernel::integrateFocal(fk, rk, s, acc, counters, record);
+        } else {
+            kernel::integrateContext(fk, rk, s, acc, counters, record);
+        }
+        if (acc.terminated(fk.terminationEps)) {
+            break;
+        }
+    }
+    return acc.result();
+}
+
+template <typename T, typename V>
+void renderTiles(const FrameSetup& f, const V* voxels, const CameraFrame& cam,
+                 const PixelRegion& region, Image& image,
+                 std::vector<FrameCounters>& tileCounters) {
+    const FrameKernel<T, V> fk = makeKernel<T, V>(f, voxels);
+    const int w = image.width();
+    const int h = image.height();
+    const int tilesX = (w + CpuRenderer::kTileSize - 1) / CpuRenderer::kTileSize;
+    const int tilesY = (h + CpuRenderer::kTileSize - 1) / CpuRenderer::kTileSize;
+    tileCounters.assign(static_cast<std::size_t>(tilesX * tilesY), FrameCounters{});
+    const bool jitter = f.s.sampling.jitter;
+    const std::uint32_t seed = f.s.sampling.seed;
+    tbb::parallel_for(
+        tbb::blocked_range<int>(0, tilesX * tilesY), [&](const tbb::blocked_range<int>& r) {
+            for (int tile = r.begin(); tile != r.end(); ++tile) {
+                const int tx = tile % tilesX;
+                const int ty = tile / tilesX;
+                const int x0 = std::max(tx * CpuRenderer::kTileSize, region.x0);
+                const int y0 = std::max(ty * CpuRenderer::kTileSize, region.y0);
+                const int x1 = std::min((tx + 1) * CpuRenderer::kTileSize, region.x1);
+                const int y1 = std::min((ty + 1) * CpuRenderer::kTileSize, region.y1);
+                if (x0 >= x1 || y0 >= y1) {
+                    continue;
+                }
+                FrameCounters& c = tileCounters[static_cast<std::size_t>(tile)];
+                for (int y = y0; y < y1; ++y) {
+                    for (int x = x0; x < x1; ++x) {
+                        const DRay wr = cam.rayD(static_cast<double>(x), static_cast<double>(y));
+                        const double j =
+                            jitter
+                                ? static_cast<double>(pixelJitter(
+                                      static_cast<std::uint32_t>(x), static_cast<std::uint32_t>(y),
+                                      static_cast<std::uint32_t>(w), static_cast<std::uint32_t>(h),
+                                      seed))
+                                : 0.0;
+                        RayRecord rec;
+                        const RgbaT<T> px = tracePixel(fk, f, wr, j, c, rec, nullptr);
+                        image.at(x, y) = vec4(static_cast<float>(px.r), static_cast<float>(px.g),
+                                              static_cast<float>(px.b), static_cast<float>(px.a));
+                        if (image.hasDepth()) {
+                            image.depthAt(x, y) = static_cast<float>(rec.firstHitT);
+                        }
+                    }
+                }
+            }
+        });
+}
+
+}  // namespace
+
+void CpuRenderer::render(const RenderInputs& inputs, const RenderSettings& settings,
+                         const PixelRegion& requested, Image& image, FrameStats& stats) {
+    const auto t0 = std::chrono::steady_clock::now();
+    stats = FrameStats{};
+    const PixelRegion region = requested.clipped(image.width(), image.height());
+    for (int y = region.y0; y < region.y1; ++y) {
+        for (int x = region.x0; x < region.x1; ++x) {
+            image.at(x, y) = vec4(0.0f);
+            if (image.hasDepth()) {
+                image.depthAt(x, y) = kInfinity;
+            }
+        }
+    }
+    stats.pixels = static_cast<std::uint64_t>(std::max(0, region.x1 - region.x0)) *
+                   static_cast<std::uint64_t>(std::max(0, region.y1 - region.y0));
+    FrameSetup f;
+    if (inputs.camera == nullptr || inputs.camera->validate().has_value() || stats.pixels == 0 ||
+        !setupFrame(inputs, settings, false, f)) {
+        stats.frameMs = msSince(t0);
+        return;
+    }
+    const CameraFrame cam = cameraFrame(*inputs.camera, image.width(), image.height());
+    setupDepth(cam, f);
+    PixelRegion cast = region;
+    if (f.s.context.mode == ContextMode::Off) {
+        // METHOD §7: with the context off only pixels whose rays meet the shape are cast; the
+        // shape's screen bound contains every such pixel (the rest stays background).
+        PixelRect b;
+        if (f.shape != nullptr) {
+            b = f.shape->screenBounds(*inputs.camera, image.width(), image.height());
+        }
+        cast = PixelRegion{std::max(region.x0, b.x0), std::max(region.y0, b.y0),
+                           std::min(region.x1, b.x1), std::min(region.y1, b.y1)};
+        if (cast.x1 <= cast.x0 || cast.y1 <= cast.y0) {
+            cast = PixelRegion{0, 0, 0, 0};
+        }
+    }
+    stats.bricksTotal =
+        f.bricks != nullptr ? static_cast<std::uint64_t>(f.bricks->brickCount()) : 0;
+    stats.bricksVisible = f.bricksVisible;
+    stats.setupMs = msSince(t0);
+
+    const auto t1 = std::chrono::steady_clock::now();
+    std::vector<FrameCounters> tiles;
+    const Volume& vol = *f.volume;
+    if (vol.voxelType() == VoxelType::Int16) {
+        const std::int16_t* v = vol.int16Voxels().data();
+        if (f.doublePath) {
+            renderTiles<double>(f, v, cam, cast, image, tiles);
+        } else {
+            renderTiles<float>(f, v, cam, cast, image, tiles);
+        }
+    } else {
+        const float* v = vol.floatVoxels().data();
+        if (f.doublePath) {
+            renderTiles<double>(f, v, cam, cast, image, tiles);
+        } else {
+            renderTiles<float>(f, v, cam, cast, image, tiles);
+        }
+    }
+    for (const FrameCounters& c : tiles) {
+        stats.counters += c;
+    }
+    stats.tiles = tiles.size();
+    stats.traceMs = msSince(t1);
+    stats.frameMs = msSince(t0);
+}
+
+CpuRenderer::RayResult CpuRenderer::traceRay(const RenderInputs& inputs,
+                                             const RenderSettings& settings, const DRay& worldRay,
+                                             double jitter, bool doublePrecision) const {
+    RayResult out;
+    out.firstHitT = kInfinity;
+    FrameSetup f;
+    if (inputs.camera == nullptr || !setupFrame(inputs, settings, doublePrecision, f)) {
+        return out;
+    }
+    setupDepth(cameraFrame(*inputs.camera, 1, 1), f);
+    if (f.s.sampling.reference) {
+        jitter = 0.0;
+    }
+    RayRecord rec;
+    auto run = [&](auto tag, const auto* voxels) {
+        using T = decltype(tag);
+        using V = std::remove_cv_t<std::remove_pointer_t<decltype(voxels)>>;
+        const FrameKernel<T, V> fk = makeKernel<T, V>(f, voxels);
+        out.colour =
+            castRgba<double>(tracePixel(fk, f, worldRay, jitter, out.counters, rec, &out.segments));
+    };
+    const Volume& vol = *f.volume;
+    if (vol.voxelType() == VoxelType::Int16) {
+        if (f.doublePath) {
+            run(0.0, vol.int16Voxels().data());
+        } else {
+            run(0.0f, vol.int16Voxels().data());
+        }
+    } else {
+        if (f.doublePath) {
+            run(0.0, vol.floatVoxels().data());
+        } else {
+            run(0.0f, vol.floatVoxels().data());
+        }
+    }
+    out.firstHitT = rec.firstHitT;
+    return out;
+}
+
+}  // namespace focal

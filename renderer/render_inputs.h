@@ -1,0 +1,30 @@
+// RenderInputs: non-owning pointers to everything one frame reads (METHOD §0-§7). The caller keeps
+// the objects alive during render(); nothing here is copied or owned.
+// Null means "absent": no features (modes needing them draw nothing), no bricks (no skipping), no
+// focal TF (the context TF is used), no labels (label objects never match), no LUTs (baked per
+// frame).
+#pragma once
+
+#include "renderer/brick_grid.h"
+#include "renderer/camera.h"
+#include "renderer/feature_volumes.h"
+#include "renderer/focal_shape.h"
+#include "renderer/transfer_function.h"
+#include "renderer/volume.h"
+
+namespace focal {
+
+struct RenderInputs {
+    const Volume* volume = nullptr;            // required
+    const Camera* camera = nullptr;            // required
+    const FeatureVolumes* features = nullptr;  // as requiredFeatures(settings) asks
+    const BrickGrid* bricks = nullptr;         // built with the same features (mask bits)
+    const TransferFunction* contextTf = nullptr;
+    const TransferFunction* focalTf = nullptr;
+    const Volume* labels = nullptr;          // int16 label volume, same geometry as volume
+    const TfLut* contextLut = nullptr;       // optional: baked from contextTf by the caller
+    const TfLut* focalLut = nullptr;         // optional: baked from focalTf by the caller
+    const FocalShape* focalShape = nullptr;  // focal region; null or focal.enabled false: none
+};
+
+}  // namespace focal

@@ -1,0 +1,55 @@
+// Silhouette term of paper Eq. 2 and the Blinn-Phong headlight (METHOD §3, §4); pure functions.
+// S = kn + ks * (1 - min(1, |g^ . V|))^n, S = kn where |g| < eps (flat: no direction to use).
+// Headlight: L = H = -V; the normal is two-sided (faces the eye); flat samples get ambient +
+// diffuse.
+#pragma once
+
+#include <cmath>
+
+#include "renderer/compositing.h"
+#include "renderer/math.h"
+#include "renderer/render_settings.h"
+
+namespace focal {
+
+// g: gradient (any units, its direction is what counts), viewDir: unit ray direction.
+template <typename T>
+inline T silhouetteTerm(const glm::vec<3, T>& g, const glm::vec<3, T>& viewDir, T kn, T ks, T n,
+                        T gradEps) {
+    const T len = std::sqrt(glm::dot(g, g));
+    if (!(len >= gradEps) || !(len > T(0)) || !std::isfinite(len)) {
+        return kn;
+    }
+    const T c = clampOrLo(std::fabs(glm::dot(g, viewDir) / len), T(0), T(1));
+    const T base = T(1) - c;
+    // pow(0, 0) = 1 and pow(0, n>0) = 0: both finite, as Eq. 2 intends.
+    return kn + ks * std::pow(base, n);
+}
+
+// Lambert factor of the headlight: |g^ . V| (two-sided normal), or 1 for a flat sample.
+template <typename T>
+inline T headlightCosine(const glm::vec<3, T>& g, const glm::vec<3, T>& viewDir, T gradEps) {
+    const T len = std::sqrt(glm::dot(g, g));
+    if (!(len >= gradEps) || !(len > T(0)) || !std::isfinite(len)) {
+        return T(1);
+    }
+    return clampOrLo(std::fabs(glm::dot(g, viewDir) / len), T(0), T(1));
+}
+
+// Blinn-Phong with the light at the eye: colour * (ka + kd * cos) + ks * cos^shininess, clamped.
+// With L = V_eye the half vector equals L, so N.H = N.L = cos.
+template <typename T>
+inline glm::vec<3, T> shadeHeadlight(const glm::vec<3, T>& colour, T cosine,
+                                     const LightingSettings& l) {
+    const T ka = static_cast<T>(l.ambient);
+    const T kd = static_cast<T>(l.diffuse);
+    const T ks = static_cast<T>(l.specular);
+    const T spec = ks * std::pow(cosine, static_cast<T>(l.shininess));
+    glm::vec<3, T> out = colour * (ka + kd * cosine) + glm::vec<3, T>(spec);
+    for (int i = 0; i < 3; ++i) {
+        out[i] = clampOrLo(out[i], T(0), T(1));
+    }
+    return out;
+}
+
+}  // namespace focal

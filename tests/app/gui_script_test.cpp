@@ -1,0 +1,298 @@
+// Scripted run of the real workbench window under xvfb-run (issue 6 tests, label gui): runs
+// `focal --script`, then checks pixels of its screenshots: the cross cursor where the click put it,
+// the phantom visible in the slice, the window/level preset changing the grey levels.
+#include <gtest/gtest.h>
+#include <stb_image.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+
+#include "tests/test_util.h"
+
+namespace {
+
+struct Rect {
+    double x = 0, y = 0, w = 0, h = 0;
+};
+struct ViewLayout {
+    int slice = 0;
+    Rect panel, image;
+    double cursorX = 0, cursorY = 0;
+};
+
+// "view NAME slice K panel x y w h image x y w h cursor x y" lines, and "focal-bounds x y w h"
+// (stored as the view "focal-bounds", its rect in .panel).
+std::map<std::string, ViewLayout> readLayout(const std::string& path) {
+    std::map<std::string, ViewLayout> views;
+    std::ifstream in(path);
+    std::string line;
+    while (std::getline(in, line)) {
+        std::istringstream words(line);
+        std::string word, name, tag;
+        words >> word;
+        ViewLayout v;
+        if (word == "focal-bounds") {
+            words >> v.panel.x >> v.panel.y >> v.panel.w >> v.panel.h;
+            views[word] = v;
+            continue;
+        }
+        words >> name >> tag >> v.slice >> tag >> v.panel.x >> v.panel.y >> v.panel.w >>
+            v.panel.h >> tag >> v.image.x >> v.image.y >> v.image.w >> v.image.h >> tag >>
+            v.cursorX >> v.cursorY;
+        views[name] = v;
+    }
+    return views;
+}
+
+struct Png {
+    int w = 0, h = 0;
+    std::vector<unsigned char> rgb;
+    const unsigned char* at(int x, int y) const {
+        return &rgb[(std::size_t(y) * std::size_t(w) + std::size_t(x)) * 3];
+    }
+};
+
+Png readPng(const std::string& path) {
+    Png png;
+    int n = 0;
+    unsigned char* data = stbi_load(path.c_str(), &png.w, &png.h, &n, 3);
+    if (data != nullptr) {
+        png.rgb.assign(data, data + std::size_t(png.w) * std::size_t(png.h) * 3);
+        stbi_image_free(data);
+    }
+    return png;
+}
+
+bool isCursor(const unsigned char* p) {
+    return p[0] > 200 && p[1] > 180 && p[2] < 80;
+}
+
+// The column (x) inside `r` with the most cursor-coloured pixels, and the row likewise.
+std::pair<int, int> cursorLines(const Png& png, const Rect& r) {
+    int bestX = -1, bestXCount = 0, bestY = -1, bestYCount = 0;
+    for (int x = int(r.x); x < int(r.x + r.w); ++x) {
+        int count = 0;
+        for (int y = int(r.y); y < int(r.y + r.h); ++y) {
+            count += isCursor(png.at(x, y)) ? 1 : 0;
+        }
+        if (count > bestXCount) {
+            bestXCount = count;
+            bestX = x;
+        }
+    }
+    for (int y = int(r.y); y < int(r.y + r.h); ++y) {
+        int count = 0;
+        for (int x = int(r.x); x < int(r.x + r.w); ++x) {
+            count += isCursor(png.at(x, y)) ? 1 : 0;
+        }
+        if (count > bestYCount) {
+            bestYCount = count;
+            bestY = y;
+        }
+    }
+    return {bestX, bestY};
+}
+
+double meanGrey(const Png& png, const Rect& r) {
+    double sum = 0;
+    int n = 0;
+    for (int y = int(r.y) + 20; y < int(r.y + r.h) - 20; ++y) {
+        for (int x = int(r.x) + 4; x < int(r.x + r.w) - 4; ++x) {
+            const unsigned char* p = png.at(x, y);
+            if (!isCursor(p) && p[0] == p[1] && p[1] == p[2]) {
+                sum += p[0];
+                ++n;
+            }
+        }
+    }
+    return n > 0 ? sum / n : 0.0;
+}
+
+TEST(GuiScript, ClickSliceMovesTheCrossCursorAndWindowChangesGrey) {
+    focal::test::TempDir dir;
+    const std::string a = (dir / "a.png").string();
+    const std::string b = (dir / "b.png").string();
+    const std::string script = (dir / "run.focal").string();
+    {
+        std::ofstream s(script);
+        s << "load phantom:96x96x24\n"
+             "set window abdomen\n"
+             "slice axial 12\n"
+             "click-slice axial 0.3 0.45\n"
+             "frames 2\n"
+             "screenshot "
+          << a
+          << "\n"
+             "set window bone\n"
+             "click-slice axial 0.75 0.4\n"
+             "screenshot "
+          << b << "\n";
+    }
+    const std::string command = std::string("xvfb-run -a -s \"-screen 0 1280x800x24\" ") +
+                                FOCAL_BINARY + " phantom:32x32x8 --script " + script + " > " +
+                                (dir / "log.txt").string() + " 2>&1";
+    const int rc = std::system(command.c_str());
+    std::ifstream logFile(dir / "log.txt");
+    std::stringstream log;
+    log << logFile.rdbuf();
+    ASSERT_EQ(rc, 0) << log.str();
+
+    const Png shotA = readPng(a);
+    const Png shotB = readPng(b);
+    ASSERT_EQ(shotA.w, 1280);
+    ASSERT_EQ(shotA.h, 800);
+    const auto layoutA = readLayout(a + ".layout.txt");
+    const auto layoutB = readLayout(b + ".layout.txt");
+    ASSERT_EQ(layoutA.count("axial"), 1u);
+    const ViewLayout& axA = layoutA.at("axial");
+    const ViewLayout& axB = layoutB.at("axial");
+    EXPECT_EQ(axA.slice, 12);
+
+    // The cross cursor's lines are where the clicks were, in pixels of the screenshot.
+    const auto [ax, ay] = cursorLines(shotA, axA.panel);
+    EXPECT_NEAR(ax, axA.image.x + 0.3 * axA.image.w, 2.0);
+    EXPECT_NEAR(ay, axA.image.y + 0.45 * axA.image.h, 2.0);
+    const auto [bx, by] = cursorLines(shotB, axB.panel);
+    EXPECT_NEAR(bx, axB.image.x + 0.75 * axB.image.w, 2.0);
+    EXPECT_NEAR(by, axB.image.y + 0.4 * axB.image.h, 2.0);
+    // The click set the 3D cursor: the sagittal view moved to the clicked column (96 voxels,
+    // u = 0.3 -> index 28.3 -> 28 with identity direction) and the coronal view to the row
+    // (v = 0.45 -> 42.7 -> 43).
+    EXPECT_EQ(layoutA.at("sagittal").slice, 28);
+    EXPECT_EQ(layoutA.at("coronal").slice, 43);
+
+    // The phantom is visible (soft tissue at abdomen window is mid grey), and the bone window
+    // darkens it.
+    const double greyA = meanGrey(shotA, axA.image);
+    const double greyB = meanGrey(shotB, axB.image);
+    EXPECT_GT(greyA, 40.0);
+    EXPECT_LT(greyB, greyA - 20.0);
+}
+
+// Lit = differs from the 3D view's background (0.03, 0.03, 0.05 linear -> bytes 8, 8, 13).
+bool isLit(const unsigned char* p) {
+    return std::abs(int(p[0]) - 8) + std::abs(int(p[1]) - 8) + std::abs(int(p[2]) - 13) > 24;
+}
+
+struct Footprint {
+    long count = 0;
+    long outside = 0;  // lit pixels outside the given rect (grown by 1 px)
+    double cx = 0.0;
+    double cy = 0.0;
+};
+
+Footprint footprint(const Png& png, const Rect& view, const Rect& bounds) {
+    Footprint f;
+    for (int y = int(view.y); y < int(view.y + view.h); ++y) {
+        for (int x = int(view.x); x < int(view.x + view.w); ++x) {
+            if (!isLit(png.at(x, y))) {
+                continue;
+            }
+            ++f.count;
+            f.cx += x;
+            f.cy += y;
+            if (x < bounds.x - 1 || x > bounds.x + bounds.w || y < bounds.y - 1 ||
+                y > bounds.y + bounds.h) {
+                ++f.outside;
+            }
+        }
+    }
+    if (f.count > 0) {
+        f.cx /= double(f.count);
+        f.cy /= double(f.count);
+    }
+    return f;
+}
+
+std::string runFocal(const focal::test::TempDir& dir, const std::string& scriptText, int& rc) {
+    const std::string script = (dir / "run.focal").string();
+    std::ofstream(script) << scriptText;
+    const std::string logPath = (dir / "log.txt").string();
+    const std::string command = std::string("xvfb-run -a -s \"-screen 0 1280x800x24\" ") +
+                                FOCAL_BINARY + " phantom:16x16x4 --script " + script + " > " +
+                                logPath + " 2>&1";
+    rc = std::system(command.c_str());
+    std::ifstream logFile(logPath);
+    std::stringstream log;
+    log << logFile.rdbuf();
+    return log.str();
+}
+
+TEST(GuiScript, FocalDragMovesTheFootprintAndContextOffLightsOnlyIt) {
+    focal::test::TempDir dir;
+    const std::string on = (dir / "on.png").string();
+    const std::string a = (dir / "a.png").string();
+    const std::string b = (dir / "b.png").string();
+    int rc = 0;
+    const std::string log = runFocal(dir,
+                                     "load phantom:64x64x16\n"
+                                     "set ui.overlays off\n"
+                                     "set focal.size_mm 50\n"
+                                     "screenshot " +
+                                         on +
+                                         "\n"
+                                         "context-off\n"
+                                         "screenshot " +
+                                         a +
+                                         "\n"
+                                         "move-focal 40 0\n"
+                                         "screenshot " +
+                                         b + "\n",
+                                     rc);
+    ASSERT_EQ(rc, 0) << log;
+    const auto layoutOn = readLayout(on + ".layout.txt");
+    const auto layoutA = readLayout(a + ".layout.txt");
+    const auto layoutB = readLayout(b + ".layout.txt");
+    ASSERT_EQ(layoutA.count("3d"), 1u);
+    ASSERT_EQ(layoutA.count("focal-bounds"), 1u);
+    const Rect view = layoutA.at("3d").panel;
+    const Footprint withContext =
+        footprint(readPng(on), layoutOn.at("3d").panel, layoutOn.at("focal-bounds").panel);
+    const Footprint fa = footprint(readPng(a), view, layoutA.at("focal-bounds").panel);
+    const Footprint fb = footprint(readPng(b), view, layoutB.at("focal-bounds").panel);
+    // With the context on, the context lights pixels outside the focal footprint; with it off,
+    // none is lit outside, and the footprint is not empty.
+    EXPECT_GT(withContext.outside, 100);
+    EXPECT_GT(fa.count, 200);
+    EXPECT_EQ(fa.outside, 0);
+    EXPECT_EQ(fb.outside, 0);
+    // A 40-pixel drag moves the lit footprint's centroid by 40 +- 2 px.
+    EXPECT_NEAR(fb.cx - fa.cx, 40.0, 2.0);
+    EXPECT_NEAR(fb.cy - fa.cy, 0.0, 2.0);
+}
+
+TEST(GuiScript, AFailedLoadIsReportedAndScriptErrorsNameTheLine) {
+    focal::test::TempDir dir;
+    const std::string script = (dir / "bad.focal").string();
+    {
+        std::ofstream s(script);
+        s << "load " << (dir / "missing.nrrd").string() << "\n";
+    }
+    const std::string base = std::string("xvfb-run -a -s \"-screen 0 1280x800x24\" ") +
+                             FOCAL_BINARY + " phantom:16x16x4 --script ";
+    const std::string logPath = (dir / "log.txt").string();
+    const int rc = std::system((base + script + " > " + logPath + " 2>&1").c_str());
+    std::ifstream logFile(logPath);
+    std::stringstream log;
+    log << logFile.rdbuf();
+    EXPECT_NE(rc, 0);
+    EXPECT_NE(log.str().find("missing.nrrd"), std::string::npos) << log.str();
+
+    {
+        std::ofstream s(script);
+        s << "frames 1\nslice axial 99\n";
+    }
+    const int rc2 = std::system((base + script + " > " + logPath + " 2>&1").c_str());
+    std::ifstream logFile2(logPath);
+    std::stringstream log2;
+    log2 << logFile2.rdbuf();
+    EXPECT_NE(rc2, 0);
+    EXPECT_NE(log2.str().find("bad.focal:2: slice 99 is outside 0..3"), std::string::npos)
+        << log2.str();
+}
+
+}  // namespace

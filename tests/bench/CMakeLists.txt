@@ -1,0 +1,13 @@
+# Google Benchmark scenarios (label: bench; not run by ctest). One executable per area; add yours below.
+# Raw output of every run quoted in docs/ goes under docs/bench/.
+find_package(benchmark REQUIRED)
+
+add_executable(focal_bench_features feature_bench.cpp)
+target_link_libraries(focal_bench_features PRIVATE focal_io focal_renderer benchmark::benchmark_main focal_warnings)
+add_executable(focal_bench_phantom_shape phantom_shape_bench.cpp)
+target_link_libraries(focal_bench_phantom_shape PRIVATE focal_renderer benchmark::benchmark_main focal_warnings)
+add_executable(focal_bench_classification classification_bench.cpp)
+target_link_libraries(focal_bench_classification PRIVATE focal_renderer benchmark::benchmark_main focal_warnings)
+add_executable(focal_bench_render render_bench.cpp)
+target_link_libraries(focal_bench_render PRIVATE focal_io focal_renderer benchmark::benchmark_main focal_warnings)
+target_compile_definitions(focal_bench_render PRIVATE FOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,0 +1,37 @@
+# io tests: ITK writes the inputs (an independent writer), io reads them back. UseITK is
+# directory-scoped (it registers the IO factories), so the ITK-using test writer lives here.
+find_package(ITK 5.2 REQUIRED COMPONENTS
+    ITKCommon ITKIOImageBase ITKIONRRD ITKIOGDCM ITKIOMeta ITKIONIFTI)
+include(${ITK_USE_FILE})
+focal_add_gtest(io_tests unit 300
+    itk_test_writers.cpp
+    volume_loader_test.cpp
+    dicom_loader_test.cpp
+    hostile_inputs_test.cpp
+    image_io_test.cpp
+    preset_io_test.cpp
+    LIBS focal_io ${ITK_LIBRARIES})
+target_include_directories(io_tests SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})
+
+# `focal info` / `focal convert` end to end: the dims line format, and a failure that is a message
+# and exit code 2, not a signal (ctest reports a signal as "Exception", never as a regex pass).
+if(TARGET focal)
+    add_test(NAME cli.info_phantom COMMAND focal info phantom:32x32x8)
+    set_tests_properties(cli.info_phantom PROPERTIES LABELS unit TIMEOUT 60
+        PASS_REGULAR_EXPRESSION "dims: +32 x 32 x 8 .*percentiles: .*histogram .*load time: ")
+    add_test(NAME cli.info_missing_file COMMAND focal info /nonexistent/volume.nrrd)
+    set_tests_properties(cli.info_missing_file PROPERTIES LABELS unit TIMEOUT 60 WILL_FAIL TRUE)
+    add_test(NAME cli.info_missing_file_message COMMAND focal info /nonexistent/volume.nrrd)
+    set_tests_properties(cli.info_missing_file_message PROPERTIES LABELS unit TIMEOUT 60
+        PASS_REGULAR_EXPRESSION "focal: error: /nonexistent/volume.nrrd: not found")
+    add_test(NAME cli.convert_phantom COMMAND sh -c
+        "d=$(mktemp -d) && \"$1\" convert phantom:32x32x8 \"$d/cli_convert.nrrd\"; r=$?; rm -rf \"$d\"; exit $r"
+        sh $<TARGET_FILE:focal>)
+    set_tests_properties(cli.convert_phantom PROPERTIES LABELS unit TIMEOUT 60
+        PASS_REGULAR_EXPRESSION "wrote .*cli_convert.nrrd: 32 x 32 x 8, int16")
+endif()
+
+# Reference decode with plain ITK for the load benchmark (docs/bench/load_liver.txt); not a test.
+add_executable(itk_reference_load itk_reference_load.cpp)
+target_include_directories(itk_reference_load SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})
+target_link_libraries(itk_reference_load PRIVATE ${ITK_LIBRARIES} focal_warnings)

@@ -1,0 +1,382 @@
+// preset_io tests: every field survives a round trip, defaults fill what a file leaves out,
+// unknown keys are warned, wrong types / enums / ranges / versions are refused naming the JSON
+// path, --set overrides, built-in TF names and resolution relative to the volume centre.
+#include "io/preset_io.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "io/io_error.h"
+#include "tests/test_util.h"
+
+namespace focal::io {
+namespace {
+
+Preset everyFieldChanged() {
+    Preset p;
+    p.name = "all";
+    p.description = "every field off its default";
+    p.image = {320, 240, vec3(0.1f, 0.2f, 0.3f)};
+    p.cameraPlacement = CameraPlacement::Explicit;
+    p.camera.projection = Projection::Orthographic;
+    p.camera.eyeMm = dvec3(1.5, -400.25, 30.0);
+    p.camera.targetMm = dvec3(-2.0, 3.0, 4.0);
+    p.camera.up = dvec3(0.0, 0.1, 1.0);
+    p.camera.fovYDeg = 42.0;
+    p.camera.orthoHeightMm = 123.0;
+    p.camera.nearMm = 7.0;
+    RenderSettings& s = p.settings;
+    s.sampling = {0.3715f, false, 0.01f, true, 4242u};
+    s.context.mode = ContextMode::Dmip;
+    s.context.front = FrontTreatment::Ghost;
+    s.context.ghostFactor = 0.55f;
+    s.context.shading = true;
+    s.context.boundary = {0.4f, 2.5f, 3.0f, true};
+    s.context.dmip = {0.25f, -50.0f, 250.0f, 0.75f, vec3(0.1f, 0.2f, 0.3f), vec3(0.9f, 0.8f, 0.7f)};
+    s.context.iso = {222.0f, vec3(0.3f, 0.4f, 0.5f), 0.6f};
+    s.focal.enabled = false;
+    s.focal.mode = FocalMode::Mip;
+    s.focal.shading = false;
+    s.focal.iso = {333.0f, vec3(0.6f, 0.5f, 0.4f), 0.3f};
+    s.focal.mip.opacityScale = 0.45f;
+    s.focal.outlineWidthPx = 1.5f;
+    s.focal.outlineColour = vec3(0.2f, 0.9f, 0.1f);
+    s.skip = {false, 16};
+    s.lighting = {0.2f, 0.6f, 0.4f, 64.0f};
+    s.debug = DebugView::Mask;
+    p.contextTf = tfPresetAnchorVtk();
+    p.contextTf.hRefMm = 2.0f;
+    p.contextTf.outside = OutsideObjects::Transparent;
+    TfObject o;
+    o.name = "vessel";
+    o.loHu = 150.0f;
+    o.hiHu = 400.0f;
+    o.softEdgeHu = 25.0f;
+    o.colour = vec3(1.0f, 0.1f, 0.05f);
+    o.opacity = 0.65f;
+    o.enabled = false;
+    TfObject l;
+    l.name = "tumour";
+    l.kind = TfObjectKind::Label;
+    l.label = 4;
+    l.colour = vec3(0.0f, 1.0f, 0.0f);
+    l.opacity = 0.9f;
+    p.focalTf = tfPresetBone();
+    p.focalTf.objects = {o, l};
+    Pose pose;
+    pose.centreMm = dvec3(10.0, -20.0, 5.0);
+    pose.sizeMm = dvec3(30.0, 20.0, 10.0);
+    pose.rotation = rotationFromEulerDeg(dvec3(10.0, 20.0, 30.0));
+    p.focalShape = FocalShape(pose, Wedge{120.0, WedgeProfile::Prism});
+    return p;
+}
+
+void expectTfEq(const TransferFunction& a, const TransferFunction& b) {
+    EXPECT_EQ(a.name, b.name);
+    EXPECT_EQ(a.hRefMm, b.hRefMm);
+    EXPECT_EQ(a.outside, b.outside);
+    ASSERT_EQ(a.points.size(), b.points.size());
+    for (std::size_t i = 0; i < a.points.size(); ++i) {
+        EXPECT_EQ(a.points[i].valueHu, b.points[i].valueHu);
+        EXPECT_EQ(a.points[i].colour, b.points[i].colour);
+        EXPECT_EQ(a.points[i].alpha, b.points[i].alpha);
+    }
+    ASSERT_EQ(a.objects.size(), b.objects.size());
+    for (std::size_t i = 0; i < a.objects.size(); ++i) {
+        const TfObject& x = a.objects[i];
+        const TfObject& y = b.objects[i];
+        EXPECT_EQ(x.name, y.name);
+        EXPECT_EQ(x.kind, y.kind);
+        if (x.kind == TfObjectKind::HuInterval) {
+            EXPECT_EQ(x.loHu, y.loHu);
+            EXPECT_EQ(x.hiHu, y.hiHu);
+            EXPECT_EQ(x.softEdgeHu, y.softEdgeHu);
+        } else {
+            EXPECT_EQ(x.label, y.label);
+        }
+        EXPECT_EQ(x.colour, y.colour);
+        EXPECT_EQ(x.opacity, y.opacity);
+        EXPECT_EQ(x.enabled, y.enabled);
+    }
+}
+
+void expectIsoEq(const IsoSettings& a, const IsoSettings& b) {
+    EXPECT_EQ(a.valueHu, b.valueHu);
+    EXPECT_EQ(a.colour, b.colour);
+    EXPECT_EQ(a.opacity, b.opacity);
+}
+
+void expectPresetEq(const Preset& a, const Preset& b) {
+    EXPECT_EQ(a.name, b.name);
+    EXPECT_EQ(a.description, b.description);
+    EXPECT_EQ(a.image.width, b.image.width);
+    EXPECT_EQ(a.image.height, b.image.height);
+    EXPECT_EQ(a.image.background, b.image.background);
+    EXPECT_EQ(a.cameraPlacement, b.cameraPlacement);
+    EXPECT_EQ(a.camera.projection, b.camera.projection);
+    EXPECT_EQ(a.camera.eyeMm, b.camera.eyeMm);
+    EXPECT_EQ(a.camera.targetMm, b.camera.targetMm);
+    EXPECT_EQ(a.camera.up, b.camera.up);
+    EXPECT_EQ(a.camera.fovYDeg, b.camera.fovYDeg);
+    EXPECT_EQ(a.camera.orthoHeightMm, b.camera.orthoHeightMm);
+    EXPECT_EQ(a.camera.nearMm, b.camera.nearMm);
+    const RenderSettings& x = a.settings;
+    const RenderSettings& y = b.settings;
+    EXPECT_EQ(x.sampling.stepMm, y.sampling.stepMm);
+    EXPECT_EQ(x.sampling.jitter, y.sampling.jitter);
+    EXPECT_EQ(x.sampling.earlyTerminationEps, y.sampling.earlyTerminationEps);
+    EXPECT_EQ(x.sampling.reference, y.sampling.reference);
+    EXPECT_EQ(x.sampling.seed, y.sampling.seed);
+    EXPECT_EQ(x.context.mode, y.context.mode);
+    EXPECT_EQ(x.context.front, y.context.front);
+    EXPECT_EQ(x.context.ghostFactor, y.context.ghostFactor);
+    EXPECT_EQ(x.context.shading, y.context.shading);
+    EXPECT_EQ(x.context.boundary.kn, y.context.boundary.kn);
+    EXPECT_EQ(x.context.boundary.ks, y.context.boundary.ks);
+    EXPECT_EQ(x.context.boundary.n, y.context.boundary.n);
+    EXPECT_EQ(x.context.boundary.softMask, y.context.boundary.softMask);
+    EXPECT_EQ(x.context.dmip.kd, y.context.dmip.kd);
+    EXPECT_EQ(x.context.dmip.windowLoHu, y.context.dmip.windowLoHu);
+    EXPECT_EQ(x.context.dmip.windowHiHu, y.context.dmip.windowHiHu);
+    EXPECT_EQ(x.context.dmip.opacityScale, y.context.dmip.opacityScale);
+    EXPECT_EQ(x.context.dmip.colourLo, y.context.dmip.colourLo);
+    EXPECT_EQ(x.context.dmip.colourHi, y.context.dmip.colourHi);
+    expectIsoEq(x.context.iso, y.context.iso);
+    EXPECT_EQ(x.focal.enabled, y.focal.enabled);
+    EXPECT_EQ(x.focal.mode, y.focal.mode);
+    EXPECT_EQ(x.focal.shading, y.focal.shading);
+    expectIsoEq(x.focal.iso, y.focal.iso);
+    EXPECT_EQ(x.focal.mip.opacityScale, y.focal.mip.opacityScale);
+    EXPECT_EQ(x.focal.outlineWidthPx, y.focal.outlineWidthPx);
+    EXPECT_EQ(x.focal.outlineColour, y.focal.outlineColour);
+    EXPECT_EQ(x.skip.bricks, y.skip.bricks);
+    EXPECT_EQ(x.skip.brickSize, y.skip.brickSize);
+    EXPECT_EQ(x.lighting.ambient, y.lighting.ambient);
+    EXPECT_EQ(x.lighting.diffuse, y.lighting.diffuse);
+    EXPECT_EQ(x.lighting.specular, y.lighting.specular);
+    EXPECT_EQ(x.lighting.shininess, y.lighting.shininess);
+    EXPECT_EQ(x.debug, y.debug);
+    expectTfEq(a.contextTf, b.contextTf);
+    expectTfEq(a.focalTf, b.focalTf);
+    ASSERT_EQ(a.focalShape.has_value(), b.focalShape.has_value());
+    if (a.focalShape) {
+        EXPECT_EQ(a.focalShape->kind(), b.focalShape->kind());
+        EXPECT_EQ(a.focalShape->pose().centreMm, b.focalShape->pose().centreMm);
+        EXPECT_EQ(a.focalShape->pose().sizeMm, b.focalShape->pose().sizeMm);
+        const glm::dquat qa = a.focalShape->pose().rotation;
+        const glm::dquat qb = b.focalShape->pose().rotation;
+        EXPECT_NEAR(std::abs(glm::dot(qa, qb)), 1.0, 1e-12);
+        if (const auto* wa = std::get_if<Wedge>(&a.focalShape->params())) {
+            const auto* wb = std::get_if<Wedge>(&b.focalShape->params());
+            ASSERT_NE(wb, nullptr);
+            EXPECT_EQ(wa->openingDeg, wb->openingDeg);
+            EXPECT_EQ(wa->profile, wb->profile);
+        }
+    }
+}
+
+// The IoError message of parsing `text`, or "" when it parses.
+std::string errorOf(const std::string& text, const std::vector<std::string>& overrides = {}) {
+    try {
+        parsePreset(text, "p.json", overrides);
+    } catch (const IoError& e) {
+        EXPECT_EQ(e.path(), "p.json");
+        return e.problem();
+    }
+    return "";
+}
+
+TEST(PresetIo, RoundTripEveryField) {
+    const Preset p = everyFieldChanged();
+    const std::string text = presetToJson(p);
+    const PresetLoad back = parsePreset(text, "mem.json");
+    EXPECT_TRUE(back.warnings.empty()) << back.warnings.front();
+    expectPresetEq(p, back.preset);
+    EXPECT_EQ(presetToJson(back.preset), text);
+    // And through a file.
+    test::TempDir dir;
+    savePreset(dir / "p.json", p);
+    expectPresetEq(p, loadPreset(dir / "p.json").preset);
+    // No shape: stays none.
+    Preset q = p;
+    q.focalShape.reset();
+    EXPECT_FALSE(parsePreset(presetToJson(q), "q.json").preset.focalShape.has_value());
+}
+
+TEST(PresetIo, MissingFieldsKeepTheirDefaults) {
+    const PresetLoad l = parsePreset(R"({"version": 1})", "min.json");
+    EXPECT_TRUE(l.warnings.empty());
+    expectPresetEq(Preset{}, l.preset);
+    const PresetLoad m =
+        parsePreset(R"({"version": 1, "context": {"boundary": {"ks": 3}}})", "m.json");
+    EXPECT_EQ(m.preset.settings.context.boundary.ks, 3.0f);
+    EXPECT_EQ(m.preset.settings.context.boundary.kn, BoundarySettings{}.kn);
+}
+
+TEST(PresetIo, UnknownKeysAreWarnedWithTheirPath) {
+    const PresetLoad l = parsePreset(
+        R"({"version": 1, "colour": 1, "context": {"boundry": {"ks": 2}, "tf": {"points": [{"value_hu": 0, "alfa": 1}]}}})",
+        "w.json");
+    ASSERT_EQ(l.warnings.size(), 3u);
+    EXPECT_EQ(l.warnings[0], "w.json: unknown key colour (ignored)");
+    EXPECT_EQ(l.warnings[1], "w.json: unknown key context.boundry (ignored)");
+    EXPECT_EQ(l.warnings[2], "w.json: unknown key context.tf.points[0].alfa (ignored)");
+}
+
+TEST(PresetIo, WrongTypesAreRefusedNamingTheField) {
+    EXPECT_EQ(errorOf(R"({"version": 1, "context": {"boundary": {"ks": "abc"}}})"),
+              R"(context.boundary.ks: expected a number in [0, 100], got "abc")");
+    EXPECT_EQ(errorOf(R"({"version": 1, "sampling": {"jitter": 1}})"),
+              "sampling.jitter: expected true or false, got 1");
+    EXPECT_EQ(errorOf(R"({"version": 1, "camera": {"eye_mm": [1, 2]}})"),
+              "camera.eye_mm: expected an array of 3 numbers, got [1,2]");
+    EXPECT_EQ(errorOf(R"({"version": 1, "context": []})"), "context: expected an object, got []");
+    EXPECT_EQ(errorOf(R"({"version": 1, "skip": {"brick_size": 8.5}})"),
+              "skip.brick_size: expected an integer in [2, 64], got 8.5");
+}
+
+TEST(PresetIo, UnknownEnumsListTheValidNames) {
+    EXPECT_EQ(errorOf(R"({"version": 1, "context": {"mode": "mip"}})"),
+              R"(context.mode: expected one of boundary, dmip, iso, dvr, off; got "mip")");
+    EXPECT_NE(
+        errorOf(R"({"version": 1, "focal": {"shape": {"kind": "cone"}}})")
+            .find("focal.shape.kind: expected one of sphere, ellipsoid, box, cylinder, wedge"),
+        std::string::npos);
+    EXPECT_NE(errorOf(R"({"version": 1, "camera": {"projection": "fisheye"}})")
+                  .find("perspective, orthographic"),
+              std::string::npos);
+    EXPECT_NE(errorOf(R"({"version": 1, "context": {"tf": "ct-lungs"}})").find("anchor-vtk"),
+              std::string::npos);
+}
+
+TEST(PresetIo, OutOfRangeValuesAreRefusedNamingTheField) {
+    EXPECT_EQ(errorOf(R"({"version": 1, "sampling": {"step_mm": -1}})"),
+              "sampling.step_mm: expected a number in [1e-06, 10000], got -1");
+    EXPECT_EQ(
+        errorOf(
+            R"({"version": 1, "context": {"tf": {"points": [{"value_hu": 0}, {"value_hu": 5, "alpha": 2}]}}})"),
+        "context.tf.points[1].alpha: expected a number in [0, 1], got 2");
+    EXPECT_EQ(
+        errorOf(
+            R"({"version": 1, "focal": {"tf": {"points": [{"value_hu": 10}, {"value_hu": 5}]}}})"),
+        "focal.tf.points[1].value_hu: expected a number >= 10 (points are sorted by value), got 5");
+    EXPECT_EQ(
+        errorOf(R"({"version": 1, "context": {"tf": {"objects": [{"lo_hu": 5, "hi_hu": 1}]}}})"),
+        "context.tf.objects[0].hi_hu: expected a number >= lo_hu (5), got 1");
+    EXPECT_EQ(errorOf(R"({"version": 1, "focal": {"outline_colour": [0, 2, 0]}})"),
+              "focal.outline_colour[1]: expected a number in [0, 1], got 2");
+    EXPECT_EQ(errorOf(R"({"version": 1, "camera": {"fov_y_deg": 180}})"),
+              "camera.fov_y_deg: expected a number in (0, 180), got 180");
+    EXPECT_EQ(
+        errorOf(
+            R"({"version": 1, "camera": {"placement": "explicit", "eye_mm": [0, 0, 0], "target_mm": [0, 0, 0]}})"),
+        "camera: eye and target coincide: no view direction");
+    EXPECT_EQ(errorOf(R"({"version": 1, "context": {"dmip": {"window_lo": 10, "window_hi": 10}}})"),
+              "context.dmip.window_hi: expected a number > window_lo (10), got 10");
+    EXPECT_EQ(errorOf(R"({"version": 1, "focal": {"shape": {"size_mm": [1, -1, 1]}}})"),
+              "focal.shape.size_mm[1]: expected a number >= 0, got -1");
+}
+
+TEST(PresetIo, VersionMismatchIsRefused) {
+    EXPECT_EQ(errorOf(R"({"name": "x"})"), "version: missing (expected 1)");
+    EXPECT_EQ(errorOf(R"({"version": 2})"),
+              "version: expected 1 (the schema this build reads), got 2");
+    EXPECT_EQ(errorOf(R"({"version": "1"})"),
+              R"(version: expected 1 (the schema this build reads), got "1")");
+    EXPECT_NE(errorOf("{\"version\": 1,").find("malformed JSON"), std::string::npos);
+    EXPECT_EQ(errorOf("[1, 2]"), "(top level): expected a JSON object, got [1,2]");
+    EXPECT_THROW(loadPreset("/nonexistent/focal/p.json"), IoError);
+}
+
+TEST(PresetIo, OverridesSetFieldsByPath) {
+    const PresetLoad l =
+        parsePreset(R"({"version": 1})", "o.json",
+                    {"context.boundary.ks=2.5", "context.mode=dmip", "sampling.jitter=false",
+                     "camera.eye_mm=[1,2,3]", "context.tf=ct-bone"});
+    EXPECT_EQ(l.preset.settings.context.boundary.ks, 2.5f);
+    EXPECT_EQ(l.preset.settings.context.mode, ContextMode::Dmip);
+    EXPECT_FALSE(l.preset.settings.sampling.jitter);
+    EXPECT_EQ(l.preset.camera.eyeMm, dvec3(1.0, 2.0, 3.0));
+    EXPECT_EQ(l.preset.contextTf.name, "ct-bone");
+    EXPECT_EQ(errorOf(R"({"version": 1})", {"context.boundary.kx=1"}),
+              "--set context.boundary.kx=1: unknown key context.boundary.kx");
+    EXPECT_EQ(errorOf(R"({"version": 1})", {"context.boundary.ks=abc"}),
+              R"(context.boundary.ks: expected a number in [0, 100], got "abc")");
+    EXPECT_NE(errorOf(R"({"version": 1})", {"novalue"}).find("expected key=value"),
+              std::string::npos);
+}
+
+TEST(PresetIo, TransferFunctionFileRoundTrip) {
+    TransferFunction tf = everyFieldChanged().focalTf;
+    const std::string text = transferFunctionToJson(tf);
+    expectTfEq(tf, parseTransferFunction(text, "tf.json"));
+    for (const std::string& name : builtinTransferFunctionNames()) {
+        const auto b = builtinTransferFunction(name);
+        ASSERT_TRUE(b.has_value());
+        expectTfEq(*b, parseTransferFunction(transferFunctionToJson(*b), name));
+    }
+    EXPECT_FALSE(builtinTransferFunction("nope").has_value());
+    EXPECT_THROW(parseTransferFunction(R"({"version": 1})", "t.json"), IoError);
+}
+
+TEST(PresetIo, PositionsAreRelativeToTheVolumeCentre) {
+    VolumeGeometry g;
+    g.dims = ivec3(10, 20, 5);
+    g.spacingMm = dvec3(1.0, 0.5, 2.0);
+    g.originMm = dvec3(100.0, 200.0, 300.0);
+    const auto vol = Volume::fromFloat(g, std::vector<float>(1000, 0.0f));
+    const dvec3 c = vol->centreWorld();
+    Preset p = everyFieldChanged();
+    const Camera cam = resolveCamera(p, *vol, 4.0 / 3.0);
+    EXPECT_EQ(cam.eyeMm, p.camera.eyeMm + c);
+    EXPECT_EQ(cam.targetMm, p.camera.targetMm + c);
+    const FocalShape s = resolveFocalShape(*p.focalShape, *vol);
+    EXPECT_EQ(s.pose().centreMm, p.focalShape->pose().centreMm + c);
+    p.cameraPlacement = CameraPlacement::Anchor;
+    const Camera a = resolveCamera(p, *vol, 1.0);
+    EXPECT_EQ(a.targetMm, c);
+    EXPECT_NEAR(a.distanceMm(),
+                vol->boundingRadiusMm() / std::sin(15.0 * 3.14159265358979 / 180.0) * 1.02, 1e-9);
+}
+
+// The shipped presets (presets/ beside the source tree) load without warnings; presets/tf/ holds
+// transfer function files. The anchor frame matches issue 4 item 8.
+TEST(PresetIo, ShippedPresetsLoadCleanly) {
+    const std::filesystem::path root =
+        std::filesystem::path(__FILE__).parent_path().parent_path().parent_path() / "presets";
+    ASSERT_TRUE(std::filesystem::exists(root / "anchor-vtk.json")) << root;
+    int count = 0;
+    for (const auto& e : std::filesystem::recursive_directory_iterator(root)) {
+        if (e.path().extension() != ".json") {
+            continue;
+        }
+        ++count;
+        std::ifstream f(e.path());
+        const std::string text((std::istreambuf_iterator<char>(f)),
+                               std::istreambuf_iterator<char>());
+        std::vector<std::string> warnings;
+        if (e.path().parent_path().filename() == "tf") {
+            EXPECT_TRUE(
+                parseTransferFunction(text, e.path().string(), &warnings).validate().empty());
+        } else {
+            warnings = loadPreset(e.path()).warnings;
+        }
+        EXPECT_TRUE(warnings.empty()) << e.path() << ": " << warnings.front();
+    }
+    EXPECT_GE(count, 5);
+    const Preset a = loadPreset(root / "anchor-vtk.json").preset;
+    EXPECT_EQ(a.settings.context.mode, ContextMode::Dvr);
+    EXPECT_FALSE(a.settings.context.shading);
+    EXPECT_FALSE(a.settings.focal.enabled);
+    EXPECT_FALSE(a.focalShape.has_value());
+    EXPECT_EQ(a.image.width, 512);
+    EXPECT_EQ(a.image.height, 512);
+    EXPECT_EQ(a.image.background, vec3(0.0f));
+    EXPECT_EQ(a.cameraPlacement, CameraPlacement::Anchor);
+    EXPECT_EQ(a.settings.sampling.stepMm, 0.3715f);
+    expectTfEq(a.contextTf, tfPresetAnchorVtk());
+}
+
+}  // namespace
+}  // namespace focal::io

@@ -11,6 +11,10 @@ add_library(focal_cli STATIC
     cli/convert_command.cpp
     cli/render_command.cpp
     cli/compare_command.cpp
+    cli/stress_scenes.cpp
+    cli/stress_command.cpp
+    cli/bench_report.cpp
+    cli/bench_command.cpp
 )
 target_include_directories(focal_cli PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(focal_cli PUBLIC focal_io focal_renderer CLI11::CLI11 PRIVATE focal_warnings)
@@ -46,6 +50,7 @@ if(FOCAL_BUILD_GUI)
         gui/data_panel.cpp
         gui/slice_panel.cpp
         gui/view_panel.cpp
+        gui/scene_panels.cpp
     )
     target_link_libraries(focal_gui
         PUBLIC focal_app_core

@@ -30,6 +30,8 @@ int main(int argc, char** argv) {
     focal::cli::addConvertCommand(app, exitCode);
     focal::cli::addRenderCommand(app, exitCode);
     focal::cli::addCompareCommand(app, exitCode);
+    focal::cli::addStressCommand(app, exitCode);
+    focal::cli::addBenchCommand(app, exitCode);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

@@ -255,8 +255,14 @@ std::vector<SeriesInfo> summarize(const Scan& scan) {
     return out;
 }
 
+// Buffers reused from slice to slice: fresh ones would be zero-filled and page-faulted every time.
+struct Scratch {
+    std::vector<unsigned char> raw;
+    std::vector<float> out;
+};
+
 // Decodes one slice (GDCM applies rescale slope/intercept; we never apply it again) to float.
-std::vector<float> decodeSlice(Slice& s) {
+std::vector<float>& decodeSlice(Slice& s, Scratch& scratch) {
     std::string problem;
     if (!checkDicomPixelDataLength(s.file, s.pixelBytes, problem)) {
         throw IoError(s.file, problem);
@@ -269,13 +275,15 @@ std::vector<float> decodeSlice(Slice& s) {
         region.SetSize(static_cast<unsigned>(a), s.io->GetDimensions(static_cast<unsigned>(a)));
     }
     s.io->SetIORegion(region);
-    std::vector<float> out(count);
+    scratch.out.resize(count);
     auto readAs = [&](auto tag) {
         using T = decltype(tag);
-        std::vector<T> buffer(count);
-        s.io->Read(buffer.data());
-        std::transform(buffer.begin(), buffer.end(), out.begin(),
-                       [](T v) { return static_cast<float>(v); });
+        scratch.raw.resize(count * sizeof(T));
+        s.io->Read(scratch.raw.data());
+        const T* in = reinterpret_cast<const T*>(scratch.raw.data());
+        for (std::size_t i = 0; i < count; ++i) {
+            scratch.out[i] = static_cast<float>(in[i]);
+        }
     };
     try {
         switch (s.component) {
@@ -310,7 +318,7 @@ std::vector<float> decodeSlice(Slice& s) {
                 readAs(0LL);
                 break;
             case Component::FLOAT:
-                s.io->Read(out.data());
+                s.io->Read(scratch.out.data());
                 break;
             case Component::DOUBLE:
                 readAs(0.0);
@@ -324,7 +332,7 @@ std::vector<float> decodeSlice(Slice& s) {
                                   e.GetDescription());
     }
     s.io = nullptr;  // release the header dictionary as soon as the slice is decoded
-    return out;
+    return scratch.out;
 }
 
 // int16 while every value fits exactly, float from the first one that does not.
@@ -446,7 +454,8 @@ VolumePtr assemble(const std::string& path, std::vector<Slice>& slices, const st
         out.geometry.originMm = s.position;
         out.geometry.direction = dmat3(r, c, n);
         reportProgress(options.progress, 0.5, "decoding DICOM");
-        std::vector<float> v = decodeSlice(s);
+        Scratch scratch;
+        std::vector<float> v = decodeSlice(s, scratch);
         unpad(s, v, air);
         out.f32 = std::move(v);
         out.info.description =
@@ -563,10 +572,11 @@ VolumePtr assemble(const std::string& path, std::vector<Slice>& slices, const st
                        0.4 + 0.55 * static_cast<double>(k) / static_cast<double>(count),
                        "decoding DICOM slices");
     };
+    Scratch scratch;
     if (!needStack) {
         for (std::size_t k = 0; k < count; ++k) {
             progressAt(k);
-            std::vector<float> v = decodeSlice(slices[k]);
+            std::vector<float>& v = decodeSlice(slices[k], scratch);
             unpad(slices[k], v, air);
             for (std::size_t p = 0; p < slicePixels; ++p) {
                 sink.put(k * slicePixels + p, v[p]);
@@ -581,7 +591,7 @@ VolumePtr assemble(const std::string& path, std::vector<Slice>& slices, const st
         for (std::size_t k = 0; k < count; ++k) {
             progressAt(k);
             integerSource = integerSource && isIntegerComponent(slices[k].component);
-            stack[k] = decodeSlice(slices[k]);
+            stack[k] = decodeSlice(slices[k], scratch);
             unpad(slices[k], stack[k], isCt ? air : sentinel);
             for (const float x : stack[k]) {
                 lowest = std::isnan(x) ? lowest : std::min(lowest, x);

@@ -22,6 +22,16 @@
 #include "io/loader_internal.h"
 #include "renderer/synthetic/phantom.h"
 
+#if defined(__SANITIZE_ADDRESS__)
+// ITK 5.2's NrrdImageIO leaks on its error paths (teem's biff message and the gzip reader are
+// never freed when ReadImageInformation/Read throw: measured on truncated and rejected NRRDs).
+// These are third-party leaks we cannot free; suppress them so that LeakSanitizer still checks
+// ours.
+extern "C" const char* __lsan_default_suppressions() {
+    return "leak:libITKNrrdIO\n";
+}
+#endif
+
 namespace focal::io {
 
 namespace {

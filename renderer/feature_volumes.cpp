@@ -240,6 +240,7 @@ Parts ensureParts(const Volume& volume, const FeatureSettings& s, FeatureRequest
             const auto tp = Clock::now();
             mask = std::make_shared<FeatureVolumes::Mask>();
             mask->values.resize(count);
+            reportProgress(progress, 0.55, "percentile");  // also a cancel point
             tauHigh = resolveTau(s.tauMode, s.tau, mag);
             const float tauLow =
                 s.hysteresis ? std::min(resolveTau(s.tauMode, s.tauLow, mag), tauHigh) : tauHigh;
@@ -290,6 +291,7 @@ Parts ensureParts(const Volume& volume, const FeatureSettings& s, FeatureRequest
                 total += c;
             if (s.hysteresis) {
                 const auto th = Clock::now();
+                reportProgress(progress, 0.9, "hysteresis");
                 total = applyHysteresis(mask->values.data(), mag.values.data(), n, tauHigh);
                 t.hysteresisMs = msSince(th);
                 reportProgress(progress, 0.95, "hysteresis");
@@ -308,15 +310,23 @@ Parts ensureParts(const Volume& volume, const FeatureSettings& s, FeatureRequest
         contour->values.resize(count);
         const std::uint8_t* m = have.mask->values.data();
         const bool useMag = s.contourSource == ContourSource::GradientMagnitude;
-        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count, 65536),
-                          [&](const tbb::blocked_range<std::size_t>& rg) {
-                              for (std::size_t v = rg.begin(); v != rg.end(); ++v) {
-                                  const float value = useMag               ? mag.values[v]
-                                                      : !sanitised.empty() ? sanitised[v]
-                                                                           : volume.valueAt(v);
-                                  contour->values[v] = m[v] != 0 ? value : 0.0f;
-                              }
-                          });
+        detail::StageProgress pr(progress, "contour", 0.95, 1.0, (count + 65535) / 65536);
+        tbb::parallel_for(
+            tbb::blocked_range<std::size_t>(0, count, 65536),
+            [&](const tbb::blocked_range<std::size_t>& rg) {
+                if (pr.cancelled()) {
+                    return;
+                }
+                pr.advance(1);
+                for (std::size_t v = rg.begin(); v != rg.end(); ++v) {
+                    const float value = useMag               ? mag.values[v]
+                                        : !sanitised.empty() ? sanitised[v]
+                                                             : volume.valueAt(v);
+                    contour->values[v] = m[v] != 0 ? value : 0.0f;
+                }
+            },
+            tbb::simple_partitioner());
+        pr.finish();
         have.contour = std::move(contour);
         t.contourMs = msSince(t0);
     }
@@ -350,9 +360,13 @@ FeatureVolumesPtr FeatureCache::get(const VolumePtr& volume, const FeatureSettin
                      settings.hysteresis,
                      settings.hysteresis ? settings.tauLow : 0.0};
     const ContourKey ck{mk, static_cast<int>(settings.contourSource)};
-    const auto find = [](const auto& map, const auto& key) {
+    const auto find = [this](auto& map, const auto& key) {
         const auto it = map.find(key);
-        return it == map.end() ? nullptr : it->second;
+        if (it == map.end()) {
+            return decltype(it->second.first){};
+        }
+        it->second.second = ++m_tick;
+        return it->second.first;
     };
     Parts have;
     {
@@ -366,14 +380,24 @@ FeatureVolumesPtr FeatureCache::get(const VolumePtr& volume, const FeatureSettin
     have = ensureParts(*volume, settings, request, have, progress, nullptr);
     {
         std::lock_guard<std::mutex> lock(m_mutex);
-        const auto store = [](auto& map, const auto& key, auto& part, int& counter) {
+        std::uint64_t& tick = m_tick;
+        const auto store = [&tick](auto& map, const auto& key, auto& part, int& counter) {
             if (!part)
                 return;
-            auto [it, inserted] = map.emplace(key, part);
+            auto [it, inserted] = map.emplace(key, std::make_pair(part, std::uint64_t{0}));
             if (inserted) {
                 ++counter;
             } else {
-                part = it->second;  // a concurrent get stored it first: share that one
+                part = it->second.first;  // a concurrent get stored it first: share that one
+            }
+            it->second.second = ++tick;
+            while (map.size() > kKeepPerKind) {
+                auto oldest = map.begin();
+                for (auto e = map.begin(); e != map.end(); ++e) {
+                    if (e->second.second < oldest->second.second)
+                        oldest = e;
+                }
+                map.erase(oldest);
             }
         };
         const bool builtAny = (have.mag != before.mag) || (have.grad != before.grad) ||

@@ -13,6 +13,7 @@
 #include <optional>
 #include <string_view>
 #include <tuple>
+#include <utility>
 #include <vector>
 
 #include "renderer/math.h"
@@ -275,10 +276,17 @@ private:
     mutable std::mutex m_mutex;
     std::size_t m_maxVolumes;
     std::vector<std::uint64_t> m_recent;  // most recent last
-    std::map<GradKey, std::shared_ptr<const FeatureVolumes::Magnitude>> m_magnitudes;
-    std::map<GradKey, std::shared_ptr<const FeatureVolumes::Gradient>> m_gradients;
-    std::map<MaskKey, std::shared_ptr<const FeatureVolumes::Mask>> m_masks;
-    std::map<ContourKey, std::shared_ptr<const FeatureVolumes::Contour>> m_contours;
+    // Each entry: (part, last use tick). At most kKeepPerKind of each kind are kept (least recently
+    // used dropped), so dragging a sigma or tau slider does not pile up volumes; parts still held
+    // by a FeatureVolumes stay alive through their shared_ptr.
+    static constexpr std::size_t kKeepPerKind = 4;
+    template <typename P>
+    using Entry = std::pair<std::shared_ptr<const P>, std::uint64_t>;
+    std::uint64_t m_tick = 0;
+    std::map<GradKey, Entry<FeatureVolumes::Magnitude>> m_magnitudes;
+    std::map<GradKey, Entry<FeatureVolumes::Gradient>> m_gradients;
+    std::map<MaskKey, Entry<FeatureVolumes::Mask>> m_masks;
+    std::map<ContourKey, Entry<FeatureVolumes::Contour>> m_contours;
     Stats m_stats;
 };
 

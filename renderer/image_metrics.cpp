@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <utility>
 
 namespace focal {
 
@@ -85,33 +86,29 @@ std::vector<double> filterValid(const std::vector<double>& in, int w, int h) {
     return out;
 }
 
-// Mean SSIM over the valid pixels, per channel then averaged; `coveredOnly` restricts the mean to
-// valid pixels that are covered (falls back to all valid pixels when none is).
-double ssimImpl(const Image& a, const Image& b, bool coveredOnly) {
+// Mean SSIM over the valid pixels, per channel then averaged over the 4 channels: .first over
+// the valid pixels that are covered (all valid pixels when none is), .second over all of them.
+std::pair<double, double> ssimImpl(const Image& a, const Image& b) {
     const int w = a.width();
     const int h = a.height();
     const std::size_t n = a.pixelCount();
     const int ow = w - 2 * kRadius;
     const int oh = h - 2 * kRadius;
-    std::vector<char> mask(static_cast<std::size_t>(ow) * static_cast<std::size_t>(oh), 1);
-    if (coveredOnly) {
-        bool any = false;
-        for (int y = 0; y < oh; ++y) {
-            for (int x = 0; x < ow; ++x) {
-                const bool c = covered(a.at(x + kRadius, y + kRadius)) ||
-                               covered(b.at(x + kRadius, y + kRadius));
-                mask[static_cast<std::size_t>(y) * static_cast<std::size_t>(ow) +
-                     static_cast<std::size_t>(x)] = c ? 1 : 0;
-                any = any || c;
-            }
-        }
-        if (!any) {
-            std::fill(mask.begin(), mask.end(), 1);
+    std::vector<char> mask(static_cast<std::size_t>(ow) * static_cast<std::size_t>(oh), 0);
+    bool any = false;
+    for (int y = 0; y < oh; ++y) {
+        for (int x = 0; x < ow; ++x) {
+            const bool c =
+                covered(a.at(x + kRadius, y + kRadius)) || covered(b.at(x + kRadius, y + kRadius));
+            mask[static_cast<std::size_t>(y) * static_cast<std::size_t>(ow) +
+                 static_cast<std::size_t>(x)] = c ? 1 : 0;
+            any = any || c;
         }
     }
-    double total = 0.0;
+    double totalCovered = 0.0;
+    double totalAll = 0.0;
+    std::vector<double> x(n), y(n), xx(n), yy(n), xy(n);
     for (int c = 0; c < 4; ++c) {
-        std::vector<double> x(n), y(n), xx(n), yy(n), xy(n);
         for (std::size_t i = 0; i < n; ++i) {
             const float fa = a.pixels()[i][c];
             const float fb = b.pixels()[i][c];
@@ -128,23 +125,27 @@ double ssimImpl(const Image& a, const Image& b, bool coveredOnly) {
         const auto mxx = filterValid(xx, w, h);
         const auto myy = filterValid(yy, w, h);
         const auto mxy = filterValid(xy, w, h);
-        double sum = 0.0;
-        std::size_t count = 0;
+        double sumCovered = 0.0;
+        double sumAll = 0.0;
+        std::size_t countCovered = 0;
         for (std::size_t i = 0; i < mx.size(); ++i) {
-            if (!mask[i]) {
-                continue;
-            }
             const double sx = mxx[i] - mx[i] * mx[i];
             const double sy = myy[i] - my[i] * my[i];
             const double sxy = mxy[i] - mx[i] * my[i];
             const double num = (2.0 * mx[i] * my[i] + kC1) * (2.0 * sxy + kC2);
             const double den = (mx[i] * mx[i] + my[i] * my[i] + kC1) * (sx + sy + kC2);
-            sum += num / den;
-            ++count;
+            const double v = num / den;
+            sumAll += v;
+            if (mask[i]) {
+                sumCovered += v;
+                ++countCovered;
+            }
         }
-        total += sum / static_cast<double>(count);
+        const double meanAll = sumAll / static_cast<double>(mx.size());
+        totalAll += meanAll;
+        totalCovered += any ? sumCovered / static_cast<double>(countCovered) : meanAll;
     }
-    return total / 4.0;
+    return {totalCovered / 4.0, totalAll / 4.0};
 }
 
 }  // namespace
@@ -154,7 +155,7 @@ std::optional<double> ssimFull(const Image& a, const Image& b) {
     if (a.width() < 2 * kRadius + 1 || a.height() < 2 * kRadius + 1) {
         return std::nullopt;
     }
-    return ssimImpl(a, b, false);
+    return ssimImpl(a, b).second;
 }
 
 ImageMetrics compareImages(const Image& a, const Image& b) {
@@ -187,8 +188,9 @@ ImageMetrics compareImages(const Image& a, const Image& b) {
     }
     m.psnrDb = m.rmse > 0.0 ? -20.0 * std::log10(m.rmse) : std::numeric_limits<double>::infinity();
     if (a.width() >= 2 * kRadius + 1 && a.height() >= 2 * kRadius + 1) {
-        m.ssim = ssimImpl(a, b, true);
-        m.ssimFull = ssimImpl(a, b, false);
+        const auto [covered, all] = ssimImpl(a, b);
+        m.ssim = covered;
+        m.ssimFull = all;
     }
     return m;
 }

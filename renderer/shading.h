@@ -12,6 +12,26 @@
 
 namespace focal {
 
+// x^n for x in [0, 1]: integer n in [0, 64] by repeated squaring (std::pow costs tens of ns per
+// sample; Eq. 2's n and Phong exponents are usually integers), other n through std::pow.
+template <typename T>
+inline T powUnit(T x, T n) {
+    if (n >= T(0) && n <= T(64) && n == std::floor(n)) {
+        auto e = static_cast<unsigned>(n);
+        T result = T(1);
+        T b = x;
+        while (e != 0u) {
+            if ((e & 1u) != 0u) {
+                result *= b;
+            }
+            b *= b;
+            e >>= 1u;
+        }
+        return result;
+    }
+    return std::pow(x, n);
+}
+
 // g: gradient (any units, its direction is what counts), viewDir: unit ray direction.
 template <typename T>
 inline T silhouetteTerm(const glm::vec<3, T>& g, const glm::vec<3, T>& viewDir, T kn, T ks, T n,
@@ -22,8 +42,8 @@ inline T silhouetteTerm(const glm::vec<3, T>& g, const glm::vec<3, T>& viewDir, 
     }
     const T c = clampOrLo(std::fabs(glm::dot(g, viewDir) / len), T(0), T(1));
     const T base = T(1) - c;
-    // pow(0, 0) = 1 and pow(0, n>0) = 0: both finite, as Eq. 2 intends.
-    return kn + ks * std::pow(base, n);
+    // 0^0 = 1 and 0^(n>0) = 0: both finite, as Eq. 2 intends.
+    return kn + ks * powUnit(base, n);
 }
 
 // Lambert factor of the headlight: |g^ . V| (two-sided normal), or 1 for a flat sample.
@@ -44,7 +64,7 @@ inline glm::vec<3, T> shadeHeadlight(const glm::vec<3, T>& colour, T cosine,
     const T ka = static_cast<T>(l.ambient);
     const T kd = static_cast<T>(l.diffuse);
     const T ks = static_cast<T>(l.specular);
-    const T spec = ks * std::pow(cosine, static_cast<T>(l.shininess));
+    const T spec = ks * powUnit(cosine, static_cast<T>(l.shininess));
     glm::vec<3, T> out = colour * (ka + kd * cosine) + glm::vec<3, T>(spec);
     for (int i = 0; i < 3; ++i) {
         out[i] = clampOrLo(out[i], T(0), T(1));

@@ -109,30 +109,33 @@ void passX(const T* in, float* out, ivec3 n, const std::vector<float>& w,
            detail::StageProgress& pr) {
     const int r = static_cast<int>(w.size() / 2);
     const auto nx = static_cast<std::size_t>(n.x);
-    tbb::parallel_for(tbb::blocked_range<int>(0, n.y * n.z, 16),
-                      [&](const tbb::blocked_range<int>& rg) {
-                          if (pr.cancelled()) {
-                              return;
-                          }
-                          std::vector<float> pad(nx + 2 * static_cast<std::size_t>(r));
-                          for (int row = rg.begin(); row != rg.end(); ++row) {
-                              const T* src = in + nx * static_cast<std::size_t>(row);
-                              float* dst = out + nx * static_cast<std::size_t>(row);
-                              for (int i = -r; i < n.x + r; ++i) {
-                                  pad[static_cast<std::size_t>(i + r)] =
-                                      static_cast<float>(src[std::clamp(i, 0, n.x - 1)]);
-                              }
-                              std::fill(dst, dst + nx, 0.0f);
-                              for (std::size_t t = 0; t < w.size(); ++t) {
-                                  const float wt = w[t];
-                                  const float* p = pad.data() + t;
-                                  for (std::size_t i = 0; i < nx; ++i) {
-                                      dst[i] += wt * p[i];
-                                  }
-                              }
-                          }
-                          pr.advance(rg.size());
-                      });
+    tbb::parallel_for(
+        tbb::blocked_range<int>(0, n.y * n.z, 16), [&](const tbb::blocked_range<int>& rg) {
+            if (pr.cancelled()) {
+                return;
+            }
+            std::vector<float> pad(nx + 2 * static_cast<std::size_t>(r));
+            for (int row = rg.begin(); row != rg.end(); ++row) {
+                if (pr.cancelled()) {
+                    return;
+                }
+                pr.advance(1);  // per row: the cancel poll must not wait for a whole chunk
+                const T* src = in + nx * static_cast<std::size_t>(row);
+                float* dst = out + nx * static_cast<std::size_t>(row);
+                for (int i = -r; i < n.x + r; ++i) {
+                    pad[static_cast<std::size_t>(i + r)] =
+                        static_cast<float>(src[std::clamp(i, 0, n.x - 1)]);
+                }
+                std::fill(dst, dst + nx, 0.0f);
+                for (std::size_t t = 0; t < w.size(); ++t) {
+                    const float wt = w[t];
+                    const float* p = pad.data() + t;
+                    for (std::size_t i = 0; i < nx; ++i) {
+                        dst[i] += wt * p[i];
+                    }
+                }
+            }
+        });
 }
 
 // axis 1 (y) or 2 (z): out row (j, k) = sum_t w_t * in row (j + t - r, k) or (j, k + t - r)
@@ -142,28 +145,31 @@ void passYZ(const T* in, float* out, ivec3 n, int axis, const std::vector<float>
     const int r = static_cast<int>(w.size() / 2);
     const auto nx = static_cast<std::size_t>(n.x);
     const int len = axis == 1 ? n.y : n.z;
-    tbb::parallel_for(tbb::blocked_range<int>(0, n.y * n.z, 16),
-                      [&](const tbb::blocked_range<int>& rg) {
-                          if (pr.cancelled()) {
-                              return;
-                          }
-                          for (int row = rg.begin(); row != rg.end(); ++row) {
-                              const int j = row % n.y;
-                              const int k = row / n.y;
-                              float* dst = out + nx * static_cast<std::size_t>(row);
-                              std::fill(dst, dst + nx, 0.0f);
-                              for (int t = 0; t < static_cast<int>(w.size()); ++t) {
-                                  const int c = std::clamp((axis == 1 ? j : k) + t - r, 0, len - 1);
-                                  const int srcRow = axis == 1 ? c + n.y * k : j + n.y * c;
-                                  const T* src = in + nx * static_cast<std::size_t>(srcRow);
-                                  const float wt = w[static_cast<std::size_t>(t)];
-                                  for (std::size_t i = 0; i < nx; ++i) {
-                                      dst[i] += wt * static_cast<float>(src[i]);
-                                  }
-                              }
-                          }
-                          pr.advance(rg.size());
-                      });
+    tbb::parallel_for(
+        tbb::blocked_range<int>(0, n.y * n.z, 16), [&](const tbb::blocked_range<int>& rg) {
+            if (pr.cancelled()) {
+                return;
+            }
+            for (int row = rg.begin(); row != rg.end(); ++row) {
+                if (pr.cancelled()) {
+                    return;
+                }
+                pr.advance(1);  // per row: the cancel poll must not wait for a whole chunk
+                const int j = row % n.y;
+                const int k = row / n.y;
+                float* dst = out + nx * static_cast<std::size_t>(row);
+                std::fill(dst, dst + nx, 0.0f);
+                for (int t = 0; t < static_cast<int>(w.size()); ++t) {
+                    const int c = std::clamp((axis == 1 ? j : k) + t - r, 0, len - 1);
+                    const int srcRow = axis == 1 ? c + n.y * k : j + n.y * c;
+                    const T* src = in + nx * static_cast<std::size_t>(srcRow);
+                    const float wt = w[static_cast<std::size_t>(t)];
+                    for (std::size_t i = 0; i < nx; ++i) {
+                        dst[i] += wt * static_cast<float>(src[i]);
+                    }
+                }
+            }
+        });
 }
 
 template <typename T>

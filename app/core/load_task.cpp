@@ -8,6 +8,8 @@
 #include <exception>
 #include <filesystem>
 
+#include "app/core/render_service.h"
+
 namespace focal::app {
 
 LoadTask::~LoadTask() {
@@ -34,6 +36,7 @@ void LoadTask::start(const std::string& path, LoadFunction load) {
     m_fraction = 0.0;
     m_running = true;
     m_thread = std::thread([this, path, load = std::move(load)] {
+        lowerThreadPriority();
         const auto t0 = std::chrono::steady_clock::now();
         LoadResult result;
         const ProgressCallback progress = [this](double fraction, const std::string& stage) {

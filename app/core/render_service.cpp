@@ -3,6 +3,10 @@
 // renders the same camera at w/f x h/f (pixel centres scale with the image, METHOD §1).
 #include "app/core/render_service.h"
 
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
 #include <chrono>
 #include <cstdio>
 
@@ -11,6 +15,12 @@
 #include "renderer/renderer.h"
 
 namespace focal::app {
+
+void lowerThreadPriority() {
+    // Linux: nice is per thread and inherited by threads created from this one (TBB's workers
+    // when this thread first uses TBB), so the UI thread keeps a core on a 2-core machine.
+    setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), 10);
+}
 
 std::vector<int> progressiveLevels(int width, int height) {
     std::vector<int> levels;
@@ -65,6 +75,7 @@ std::string RenderService::lastError() const {
 }
 
 void RenderService::loop() {
+    lowerThreadPriority();
     CpuRenderer renderer;
     // Cache of derived data (worker thread only).
     VolumePtr cachedVolume;

@@ -86,6 +86,9 @@ private:
     std::atomic<bool> m_newRequest{false};
 };
 
+// Lowers the calling thread's scheduling priority (nice 10) so background work yields to the UI.
+void lowerThreadPriority();
+
 // Downscale levels used for a w x h request: 4 and 2 only when the coarse image keeps >= 32 px.
 std::vector<int> progressiveLevels(int width, int height);
 

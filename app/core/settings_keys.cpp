@@ -175,6 +175,21 @@ std::string applySetting(AppState& state, const std::string& key, const std::str
         ++state.sceneVersion;
         return "";
     }
+    if (key == "focal.tf" || key == "context.tf") {
+        TransferFunction tf;
+        if (value == "soft-tissue") {
+            tf = tfPresetSoftTissue();
+        } else if (value == "vessels") {
+            tf = tfPresetContrastVessels();
+        } else if (value == "bone") {
+            tf = tfPresetBone();
+        } else {
+            return key + ": expected soft-tissue, vessels or bone, got `" + value + "`";
+        }
+        (key == "focal.tf" ? scene.focalTf : scene.contextTf) = tf;
+        ++state.sceneVersion;
+        return "";
+    }
     if (key == "focal.enabled") {
         bool on = false;
         if (!parseBool(value, on)) {

@@ -34,6 +34,12 @@ bool drawDataPanel(AppState& state, const LoadTask& loading, DataPanelState& ui,
 bool drawSlicePanel(AppState& state);
 // Camera: projection, standard views, reset (issue 6 item 1).
 bool drawViewPanel(AppState& state);
+// Context mode and parameters, context off, front treatment, context TF (METHOD §5).
+bool drawContextPanel(AppState& state);
+// Focal shape, pose, mode, focal TF (METHOD §6).
+bool drawFocalPanel(AppState& state);
+// Sampling, skipping, reference mode, debug views (METHOD §1, §4, §7).
+bool drawRenderingPanel(AppState& state);
 // Keyboard shortcuts and mouse gestures.
 void drawHelpWindow(AppState& state);
 

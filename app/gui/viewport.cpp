@@ -140,7 +140,11 @@ bool drawViewport3D(AppState& state, const ScreenRect& rect, const ViewportImage
     if (inside && !io.WantCaptureMouse) {
         const double dx = double(io.MouseDelta.x);
         const double dy = double(io.MouseDelta.y);
-        if (ImGui::IsMouseDown(ImGuiMouseButton_Left) && (dx != 0.0 || dy != 0.0)) {
+        if (ImGui::IsMouseDown(ImGuiMouseButton_Left) && io.KeyShift && (dx != 0.0 || dy != 0.0)) {
+            // Shift + drag: the focal region follows the mouse on a plane parallel to the screen.
+            moveFocalOnScreen(state, dx, dy, rect.h);
+            changed = true;
+        } else if (ImGui::IsMouseDown(ImGuiMouseButton_Left) && (dx != 0.0 || dy != 0.0)) {
             state.orbit.orbit(dx, dy);
             changed = true;
         } else if ((ImGui::IsMouseDown(ImGuiMouseButton_Right) ||
@@ -149,7 +153,14 @@ bool drawViewport3D(AppState& state, const ScreenRect& rect, const ViewportImage
             state.orbit.pan(dx, dy, rect.h);
             changed = true;
         }
-        if (io.MouseWheel != 0.0f) {
+        if (io.MouseWheel != 0.0f && io.KeyShift) {
+            // Shift + wheel: resize the focal region by 10 % per notch.
+            Pose pose = state.edit.scene.focal.pose();
+            pose.sizeMm *= std::pow(1.1, double(io.MouseWheel));
+            state.edit.scene.focal.setPose(pose);
+            ++state.sceneVersion;
+            changed = true;
+        } else if (io.MouseWheel != 0.0f) {
             state.orbit.zoom(double(io.MouseWheel));
             changed = true;
         }
@@ -211,6 +222,25 @@ bool drawViewport3D(AppState& state, const ScreenRect& rect, const ViewportImage
                       state.orbit.pose().orthographic ? "orthographic" : "perspective",
                       image.status);
         shadowText(draw, ImVec2(lo.x + 6, lo.y + 4), IM_COL32(230, 230, 230, 255), line);
+        if (state.ui.showStats && image.stats != nullptr) {
+            const FrameStats& st = *image.stats;
+            const double cells = double(st.counters.cellsSampled + st.counters.cellsSkipped);
+            const double skipped =
+                cells > 0 ? 100.0 * double(st.counters.cellsSkipped) / cells : 0.0;
+            const double samplesPerS =
+                st.frameMs > 0 ? double(st.counters.cellsSampled) / (st.frameMs * 1e-3) : 0.0;
+            char stats[256];
+            std::snprintf(stats, sizeof stats,
+                          "frame %.1f ms (setup %.1f, trace %.1f)\nrays %llu  samples %.2f M/s\n"
+                          "skipped %.0f %%  bricks %llu/%llu",
+                          st.frameMs, st.setupMs, st.traceMs,
+                          static_cast<unsigned long long>(st.counters.raysCast), samplesPerS * 1e-6,
+                          skipped, static_cast<unsigned long long>(st.bricksVisible),
+                          static_cast<unsigned long long>(st.bricksTotal));
+            const ImVec2 size = ImGui::CalcTextSize(stats);
+            shadowText(draw, ImVec2(hi.x - size.x - 6, lo.y + 4), IM_COL32(200, 230, 200, 255),
+                       stats);
+        }
     }
     draw->PopClipRect();
     report.drawn = true;

@@ -6,13 +6,15 @@
 #include "app/core/app_state.h"
 #include "app/gui/gl_texture.h"
 #include "app/gui/slice_view.h"
+#include "renderer/frame_stats.h"
 
 namespace focal::app {
 
 // The rendered picture to show (null when no renderer image exists yet).
 struct ViewportImage {
     const GlTexture* texture = nullptr;
-    const char* status = "";  // e.g. "coarse 1/4" or "full"
+    const char* status = "";            // e.g. "coarse 1/4" or "full"
+    const FrameStats* stats = nullptr;  // of the image shown
 };
 
 // Handles orbit / pan / zoom and draws the overlays. Returns true when the camera changed.

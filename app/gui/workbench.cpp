@@ -8,6 +8,7 @@
 #include <backends/imgui_impl_opengl3.h>
 #include <imgui.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <fstream>
@@ -76,6 +77,8 @@ struct Workbench {
     bool startupLoadDone = false;
     int framesAfterStart = 0;
     int screenshotCounter = 0;
+    std::vector<double> frameMs;  // UI frame times after the startup load (non-interactive runs)
+    double lastFrameTime = 0.0;
 };
 
 void fail(Workbench& wb, int code, const std::string& message) {
@@ -418,6 +421,15 @@ void drawControls(Workbench& wb, const ScreenRect& r) {
         if (ImGui::CollapsingHeader("View", ImGuiTreeNodeFlags_DefaultOpen)) {
             drawViewPanel(st);
         }
+        if (ImGui::CollapsingHeader("Context")) {
+            wb.sceneEditedThisFrame |= drawContextPanel(st);
+        }
+        if (ImGui::CollapsingHeader("Focal region")) {
+            wb.sceneEditedThisFrame |= drawFocalPanel(st);
+        }
+        if (ImGui::CollapsingHeader("Rendering")) {
+            wb.sceneEditedThisFrame |= drawRenderingPanel(st);
+        }
     }
     ImGui::End();
 }
@@ -618,6 +630,11 @@ int runWorkbench(const WorkbenchOptions& options) {
             const bool started = w.startupLoadDone;
             if (started) {
                 ++w.framesAfterStart;
+                const double now = glfwGetTime();
+                if (w.lastFrameTime > 0.0 && !interactive) {
+                    w.frameMs.push_back(1000.0 * (now - w.lastFrameTime));
+                }
+                w.lastFrameTime = now;
             }
             const bool done = !interactive && started && scriptFinished(w) && renderSettled(w) &&
                               w.captureThisFrame.empty() &&
@@ -635,6 +652,21 @@ int runWorkbench(const WorkbenchOptions& options) {
             }
         }
         w.loader.cancel();
+        if (!w.frameMs.empty()) {
+            // One summary line for benchmarks (docs/bench/gui-*.txt).
+            std::vector<double> sorted = w.frameMs;
+            std::sort(sorted.begin(), sorted.end());
+            double sum = 0.0;
+            for (double v : sorted) {
+                sum += v;
+            }
+            std::printf(
+                "focal: %zu UI frames: mean %.1f ms, median %.1f ms, p95 %.1f ms, max %.1f ms; "
+                "last 3D frame %.1f ms at 1/%d\n",
+                sorted.size(), sum / double(sorted.size()), sorted[sorted.size() / 2],
+                sorted[std::min(sorted.size() - 1, sorted.size() * 95 / 100)], sorted.back(),
+                w.shownStats.frameMs, std::max(1, w.shownDownscale));
+        }
     }
     const int code = wb->exitCode;
     GLFWwindow* window = wb->window;

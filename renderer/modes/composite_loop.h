@@ -38,7 +38,7 @@ inline void compositeCells(const FrameKernel<T, V>& fk, const RayKernel<T>& ray,
             T ap = rgba.w * factor * m;
             ap *= policy.post(p, g, haveG);
             ap = clampOrLo(ap, T(0), T(1));
-            const T alpha = correctOpacity(ap, static_cast<T>(c.length * invHRef));
+            const T alpha = fastCorrectOpacity(ap, static_cast<T>(c.length * invHRef));
             if (!(alpha > T(0))) {
                 return true;
             }

@@ -232,6 +232,7 @@ TEST(GuiScript, FocalDragMovesTheFootprintAndContextOffLightsOnlyIt) {
                                      "load phantom:64x64x16\n"
                                      "set ui.overlays off\n"
                                      "set focal.size_mm 50\n"
+                                     "set focal.tf soft-tissue\n"
                                      "screenshot " +
                                          on +
                                          "\n"

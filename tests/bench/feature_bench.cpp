@@ -2,6 +2,7 @@
 // for the phantom (256x256x60) and the liver CT (512x512x119), 1 and 2 threads, and cancel latency.
 // METHOD §2, §7. Stage times come from FeatureVolumes::BuildTimings; peak RSS is the process VmHWM.
 #include <benchmark/benchmark.h>
+#include <sys/resource.h>
 #include <tbb/global_control.h>
 
 #include <atomic>
@@ -29,6 +30,17 @@ double peakRssMiB() {
         }
     }
     return 0.0;
+}
+
+// CPU time of the whole process (all TBB workers), ms: on a shared, loaded machine this is the work
+// done, where the wall time also holds the waiting for a core.
+double processCpuMs() {
+    rusage u{};
+    getrusage(RUSAGE_SELF, &u);
+    const auto ms = [](const timeval& t) {
+        return static_cast<double>(t.tv_sec) * 1e3 + static_cast<double>(t.tv_usec) / 1e3;
+    };
+    return ms(u.ru_utime) + ms(u.ru_stime);
 }
 
 const VolumePtr& phantomVolume() {
@@ -63,7 +75,9 @@ void runFeatures(benchmark::State& state, const VolumePtr& volume, const Feature
     double bricksMs = 0.0;
     double memMiB = 0.0;
     double boundary = 0.0;
+    double cpuMs = 0.0;
     for (auto _ : state) {
+        const double c0 = processCpuMs();
         FeatureVolumes::BuildTimings t;
         const auto f = FeatureVolumes::build(volume, s, FeatureRequest{true, true, false}, {}, &t);
         const auto t0 = std::chrono::steady_clock::now();
@@ -71,6 +85,7 @@ void runFeatures(benchmark::State& state, const VolumePtr& volume, const Feature
         bricksMs += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
                         .count();
         benchmark::DoNotOptimize(g.brickCount());
+        cpuMs += processCpuMs() - c0;
         sum.smoothingMs += t.smoothingMs;
         sum.magnitudeMs += t.magnitudeMs;
         sum.percentileMs += t.percentileMs;
@@ -80,6 +95,7 @@ void runFeatures(benchmark::State& state, const VolumePtr& volume, const Feature
         boundary = 100.0 * f->boundaryFraction();
     }
     const double n = static_cast<double>(state.iterations());
+    state.counters["proc_cpu_ms"] = cpuMs / n;
     state.counters["smooth_ms"] = sum.smoothingMs / n;
     state.counters["mag_ms"] = sum.magnitudeMs / n;
     state.counters["pct_ms"] = sum.percentileMs / n;

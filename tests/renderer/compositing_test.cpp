@@ -59,6 +59,25 @@ TEST(Compositing, StepCorrectionIsInvariantUnderSplittingACell) {
     EXPECT_EQ(correctOpacity(0.5, 0.0), 0.0);
 }
 
+TEST(Compositing, FastStepCorrectionIsWithinTwoMillionthsOfTheExactForm) {
+    double worst = 0.0;
+    for (int i = 0; i <= 4000; ++i) {
+        const double a = i < 2000 ? i / 2000.0 * 0.03 : (i - 2000) / 2000.0;  // dense near 0
+        for (double r : {0.01, 0.1, 0.3715, 0.5, 1.0, 1.7, 2.0, 4.0, 9.0}) {
+            const double exact = correctOpacity(static_cast<double>(static_cast<float>(a)), r);
+            const float fast = fastCorrectOpacity(static_cast<float>(a), static_cast<float>(r));
+            ASSERT_GE(fast, 0.0f);
+            ASSERT_LE(fast, 1.0f);
+            worst = std::max(worst, std::abs(static_cast<double>(fast) - exact));
+        }
+    }
+    EXPECT_LE(worst, 2e-6);
+    EXPECT_EQ(fastCorrectOpacity(0.0f, 1.0f),
+              0.0f);  // exactly zero stays zero (skipping relies on it)
+    EXPECT_EQ(fastCorrectOpacity(std::nanf(""), 1.0f), 0.0f);
+    EXPECT_EQ(fastCorrectOpacity(0.5, 1.0), correctOpacity(0.5, 1.0));  // double: the exact form
+}
+
 TEST(Shading, SilhouetteMatchesEquation2ByHand) {
     const vec3 v(0.0f, 0.0f, 1.0f);
     const float kn = 0.2f, ks = 1.5f, n = 3.0f, eps = 1e-3f;

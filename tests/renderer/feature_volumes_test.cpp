@@ -189,6 +189,25 @@ TEST(FeatureCache, BuildsLazilyAndOnlyWhatASettingChangeAffects) {
     (void)e;
 }
 
+TEST(FeatureCache, KeepsOnlyTheMostRecentPartsOfEachKind) {
+    const VolumePtr v = smallPhantom(false);
+    FeatureCache cache;
+    FeatureSettings s;
+    for (int t = 1; t <= 6; ++t) {
+        s.tau = t;
+        cache.get(v, s, FeatureRequest{false, true, false});
+    }
+    EXPECT_EQ(cache.stats().maskBuilds, 6);
+    s.tau = 6.0;  // recent: still cached
+    cache.get(v, s, FeatureRequest{false, true, false});
+    EXPECT_EQ(cache.stats().maskBuilds, 6);
+    s.tau = 1.0;  // the oldest was dropped: built again, |g| still shared
+    const auto f = cache.get(v, s, FeatureRequest{false, true, false});
+    EXPECT_EQ(cache.stats().maskBuilds, 7);
+    EXPECT_EQ(cache.stats().magnitudeBuilds, 1);
+    EXPECT_FLOAT_EQ(f->tauAbsolute(), 1.0f);
+}
+
 TEST(FeatureCache, ConcurrentGetsReturnTheSameParts) {
     const VolumePtr v = smallPhantom(false);
     FeatureCache cache;

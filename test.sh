@@ -13,7 +13,7 @@ phase "set-up and Release build"
 (cd build && ctest --output-on-failure --parallel "$jobs" --timeout 600)
 phase "tests (Release)"
 
-scripts/setup.sh build-asan RelWithDebInfo -DFOCAL_SANITIZE=ON -DFOCAL_BUILD_BENCH=OFF
+scripts/setup.sh build-asan RelWithDebInfo -DFOCAL_SANITIZE=ON -DFOCAL_BUILD_BENCH=OFF -DFOCAL_BUILD_GUI=OFF
 phase "ASan + UBSan build"
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1

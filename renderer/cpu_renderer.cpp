@@ -229,6 +229,10 @@ RgbaT<T> tracePixel(const FrameKernel<T, V>& fk, const FrameSetup& f, const DRay
     rk.dirWorld = kernel::Vec3<T>(wr.direction);
     rk.lattice = RayLattice(f.stepMm, jitter);
     rk.dIdxLength = glm::length(dIdx);
+    for (int a = 0; a < 3; ++a) {
+        const double d = static_cast<double>(rk.dIdx[a]);
+        rk.invDIdx[a] = d != 0.0 && std::isfinite(1.0 / d) ? 1.0 / d : 0.0;
+    }
     const double range = f.zFar - f.zNear;
     rk.depthOffset = (glm::dot(wr.origin - f.eye, f.viewAxis) - f.zNear) / range;
     rk.depthRate = glm::dot(wr.direction, f.viewAxis) / range;

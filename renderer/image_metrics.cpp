@@ -188,9 +188,9 @@ ImageMetrics compareImages(const Image& a, const Image& b) {
     }
     m.psnrDb = m.rmse > 0.0 ? -20.0 * std::log10(m.rmse) : std::numeric_limits<double>::infinity();
     if (a.width() >= 2 * kRadius + 1 && a.height() >= 2 * kRadius + 1) {
-        const auto [covered, all] = ssimImpl(a, b);
-        m.ssim = covered;
-        m.ssimFull = all;
+        const auto [ssimCovered, ssimAll] = ssimImpl(a, b);
+        m.ssim = ssimCovered;
+        m.ssimFull = ssimAll;
     }
     return m;
 }

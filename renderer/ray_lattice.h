@@ -29,7 +29,7 @@ struct CellRange {
 class RayLattice {
 public:
     // h > 0 (mm), jitter in [0, 1).
-    RayLattice(double stepMm, double jitter) : m_h(stepMm), m_j(jitter) {}
+    RayLattice(double stepMm, double jitter) : m_h(stepMm), m_invH(1.0 / stepMm), m_j(jitter) {}
 
     double step() const { return m_h; }
     double jitter() const { return m_j; }
@@ -40,7 +40,7 @@ public:
     // The k with tau_k <= t < tau_k+1 (rounding of the division corrected exactly).
     std::int64_t cellOf(double t) const {
         constexpr double kLimit = 4.0e18;
-        double q = std::floor(t / m_h - m_j);
+        double q = std::floor(t * m_invH - m_j);  // estimate; corrected exactly below
         if (!(q > -kLimit)) {
             q = -kLimit;  // also NaN
         }
@@ -93,6 +93,7 @@ public:
 
 private:
     double m_h;
+    double m_invH;
     double m_j;
 };
 

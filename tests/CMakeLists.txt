@@ -57,5 +57,6 @@ if(FOCAL_BUILD_GUI)  # scripted workbench runs in a real window under xvfb-run (
     target_compile_definitions(gui_tests PRIVATE FOCAL_BINARY="$<TARGET_FILE:focal>")
     add_dependencies(gui_tests focal)
     add_test(NAME gui_script COMMAND gui_tests)
-    set_tests_properties(gui_script PROPERTIES LABELS gui TIMEOUT 180 RESOURCE_LOCK xvfb)
+    # RUN_SERIAL: the render thread runs at nice 10 and starves when other tests load the CPU.
+    set_tests_properties(gui_script PROPERTIES LABELS gui TIMEOUT 300 RESOURCE_LOCK xvfb RUN_SERIAL TRUE)
 endif()

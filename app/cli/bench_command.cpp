@@ -266,8 +266,8 @@ std::vector<Variant> variants(const Scene& sc, int w, int h, bool quick) {
     {
         RenderSettings s = s0;
         s.sampling.jitter = false;
-        add("precision", "float, jitter off", s);
-        add("precision", "double, jitter off", s)->doublePath = true;
+        add("precision", "float jitter-off", s);
+        add("precision", "double jitter-off", s)->doublePath = true;
     }
     return out;
 }
@@ -276,6 +276,7 @@ struct PresetReport {
     std::string preset;
     std::string mode;
     double floatVsDoubleMax = 0.0;
+    double floatVsDoubleRmse = 0.0;  // pooled over the views
     std::string defaultsLine;
 };
 
@@ -323,7 +324,7 @@ int runBench(const BenchOptions& o) {
         throw std::invalid_argument("--size: expected WxH, got '" + o.size + "'");
     }
     const int views = o.quick ? std::min(o.views, 2) : o.views;
-    const int repeat = o.quick ? std::min(o.repeat, 2) : o.repeat;
+    const int repeat = o.quick ? 1 : o.repeat;
 
     std::ostringstream doc;
     doc << "# Benchmarks: run time against error\n\n";
@@ -337,8 +338,9 @@ int runBench(const BenchOptions& o) {
         std::strftime(buf, sizeof buf, "%Y-%m-%d %H:%M UTC", std::gmtime(&now));
         doc << "- Date: " << buf << "\n";
     }
-    doc << "- Image " << width << "x" << height << ", " << views << " views (preset camera orbited "
-        << "by 0, 40, 80 deg), median of " << repeat << " timed frames per view after one warm-up "
+    doc << "- Image " << width << "x" << height << ", " << views << " views (the preset camera "
+        << "orbited in 40 deg steps), median of " << repeat
+        << " timed frames per view after one warm-up "
         << "frame. Error: METHOD §4 against the reference mode (double, h = s_min/16, exact TF, no "
         << "jitter / termination / skipping) of the same view, over covered pixels; RMSE pooled "
         << "over views, max over views, SSIM mean.\n";
@@ -432,7 +434,10 @@ int runBench(const BenchOptions& o) {
                         const ImageMetrics im =
                             compareImages(floatNoJitterM.images[i], m.images[i]);
                         rep.floatVsDoubleMax = std::max(rep.floatVsDoubleMax, im.maxAbs);
+                        rep.floatVsDoubleRmse +=
+                            im.rmse * im.rmse / static_cast<double>(m.images.size());
                     }
+                    rep.floatVsDoubleRmse = std::sqrt(rep.floatVsDoubleRmse);
                 }
             }
             reports.push_back(rep);
@@ -477,7 +482,8 @@ int runBench(const BenchOptions& o) {
             l << ". Float vs double (jitter off, same h), max |error|: "
               << fmt("%.2e", rep.floatVsDoubleMax) << " = "
               << fmt("%.3f", rep.floatVsDoubleMax * 255.0) << "/255"
-              << (rep.floatVsDoubleMax > 0.5 / 255.0 ? " (ABOVE 0.5/255)" : "");
+              << (rep.floatVsDoubleMax > 0.5 / 255.0 ? " (ABOVE 0.5/255)" : "") << ", RMSE "
+              << fmt("%.2e", rep.floatVsDoubleRmse);
             rep.defaultsLine = l.str();
         }
         const fs::path dir(o.out);
@@ -518,23 +524,31 @@ int runBench(const BenchOptions& o) {
                "at 1 mm, rays along +x through the 16 mm box, error = mean over 16 stratified "
                "jitters of |alpha - exact| (colour white, so also |r - exact|). "
                "constant-medium: alpha 0.3/mm, closed form 1 - 0.7^16 (exact for every h, so no "
-               "order). linear-ramp-extinction: f = x, alpha_tf from 0 to 0.99 over the data, "
-               "h_ref 10 mm, sigma = -ln(1 - alpha_tf)/h_ref integrated in closed form. Documented "
+               "order). linear-ramp-extinction: f = x, alpha_tf from 0 to 0.6 over the data, "
+               "h_ref 5 mm, sigma = -ln(1 - alpha_tf)/h_ref integrated in closed form. Documented "
                "order of the rule: 2.\n\n"
             << table << "\n";
     }
     if (!o.stressLog.empty()) {
         std::ifstream f(o.stressLog);
         std::string line, last;
+        std::vector<std::string> failed;
         while (std::getline(f, line)) {
             if (line.rfind("focal stress:", 0) == 0) {
                 last = line;
+            } else if (line.rfind("FAIL ", 0) == 0) {
+                failed.push_back(line.substr(5));
             }
         }
         doc << "## Numerical stress search\n\n";
         if (!last.empty()) {
             doc << "From `" << o.stressLog << "` (raw output of `focal stress --count 10000`):\n\n"
                 << "    " << last << "\n\n";
+            for (const std::string& name : failed) {
+                doc << "- failing scene `" << name << "`: rerun with `focal stress --case " << name
+                    << "`\n";
+            }
+            doc << (failed.empty() ? "" : "\n");
         } else {
             doc << "(no summary line found in `" << o.stressLog << "`)\n\n";
         }
@@ -571,7 +585,7 @@ void addBenchCommand(CLI::App& app, int& exitCode) {
     cmd->add_option("--size", opts->size, "image size WxH (default 512x512, --quick 256x256)");
     cmd->add_option("--views", opts->views, "views per point")->check(CLI::Range(1, 9));
     cmd->add_option("--repeat", opts->repeat, "timed frames per view")->check(CLI::Range(1, 50));
-    cmd->add_flag("--quick", opts->quick, "256x256, 2 views, 2 frames, no size sweep");
+    cmd->add_flag("--quick", opts->quick, "256x256, 2 views, 1 timed frame each, no size sweep");
     cmd->add_flag("--no-convergence", opts->noConvergence, "skip the convergence study");
     cmd->add_option("--doc", opts->doc, "also write the full report to this Markdown file");
     cmd->add_option("--stress-log", opts->stressLog,
@@ -585,7 +599,7 @@ void addBenchCommand(CLI::App& app, int& exitCode) {
             if (opt->count() > 0 && !opt->get_positional() && opt->get_name() != "--help") {
                 const std::string name = opt->get_name();
                 line += " " + name;
-                if (opt->get_type_size() != 0) {
+                if (name != "--quick" && name != "--no-convergence") {
                     std::string joined;
                     for (const std::string& r : opt->results()) {
                         joined += (joined.empty() ? "" : ",") + r;

@@ -31,6 +31,18 @@ std::string num(double v, const char* fmt = "%.6g") {
 const char* kPalette[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e",
                           "#8c564b", "#e377c2", "#17becf", "#7f7f7f", "#bcbd22"};
 
+// A CSV field: quoted (with doubled quotes) when it holds a comma or a quote.
+std::string csvField(const std::string& s) {
+    if (s.find_first_of(",\"") == std::string::npos) {
+        return s;
+    }
+    std::string o = "\"";
+    for (char c : s) {
+        o += c == '"' ? std::string("\"\"") : std::string(1, c);
+    }
+    return o + "\"";
+}
+
 std::string xmlEscape(const std::string& s) {
     std::string o;
     for (char c : s) {
@@ -79,14 +91,15 @@ std::string benchCsv(const std::vector<BenchPoint>& points) {
          "threads,width,height,gradient_operator,precision,frame_ms,rmse,max_abs,psnr_db,ssim,"
          "alpha_rmse,alpha_max_abs,cells_sampled,pareto,is_default\n";
     for (const BenchPoint& p : points) {
-        o << p.volume << ',' << p.preset << ',' << p.mode << ',' << p.sweep << ',' << p.value << ','
-          << num(p.stepMm) << ',' << num(p.stepVoxels) << ',' << num(p.terminationEps) << ','
-          << (p.skipping ? 1 : 0) << ',' << (p.jitter ? 1 : 0) << ',' << p.threads << ',' << p.width
-          << ',' << p.height << ',' << p.gradientOperator << ',' << p.precision << ','
-          << num(p.frameMs) << ',' << num(p.rmse, "%.6e") << ',' << num(p.maxAbs, "%.6e") << ','
-          << num(p.psnrDb) << ',' << num(p.ssim) << ',' << num(p.alphaRmse, "%.6e") << ','
-          << num(p.alphaMaxAbs, "%.6e") << ',' << p.cellsSampled << ',' << (p.pareto ? 1 : 0) << ','
-          << (p.isDefault ? 1 : 0) << '\n';
+        o << csvField(p.volume) << ',' << csvField(p.preset) << ',' << csvField(p.mode) << ','
+          << csvField(p.sweep) << ',' << csvField(p.value) << ',' << num(p.stepMm) << ','
+          << num(p.stepVoxels) << ',' << num(p.terminationEps) << ',' << (p.skipping ? 1 : 0) << ','
+          << (p.jitter ? 1 : 0) << ',' << p.threads << ',' << p.width << ',' << p.height << ','
+          << p.gradientOperator << ',' << p.precision << ',' << num(p.frameMs) << ','
+          << num(p.rmse, "%.6e") << ',' << num(p.maxAbs, "%.6e") << ',' << num(p.psnrDb) << ','
+          << num(p.ssim) << ',' << num(p.alphaRmse, "%.6e") << ',' << num(p.alphaMaxAbs, "%.6e")
+          << ',' << p.cellsSampled << ',' << (p.pareto ? 1 : 0) << ',' << (p.isDefault ? 1 : 0)
+          << '\n';
     }
     return o.str();
 }
@@ -292,10 +305,10 @@ ConvergenceResult runConvergence(ConvergenceScene scene, bool doublePrecision,
         tf.points = {{0.0f, vec3(1.0f), 0.3f}, {200.0f, vec3(1.0f), 0.3f}};
         exactIntegral = -std::log(1.0 - static_cast<double>(0.3f)) * kN;
     } else {
-        // f = index x (clamped to [0, 15] beyond the centres); alpha_tf = 0.99 f / 15; h_ref 10.
+        // f = index x (clamped to [0, 15] beyond the centres); alpha_tf = 0.6 f / 15; h_ref 5 mm.
         volume = synthetic::makeRamp(g, dvec3(1.0, 0.0, 0.0), 0.0);
-        tf.hRefMm = 10.0f;
-        const float aTop = 0.99f;
+        tf.hRefMm = 5.0f;
+        const float aTop = 0.6f;
         tf.points = {{0.0f, vec3(1.0f), 0.0f}, {15.0f, vec3(1.0f), aTop}};
         const double b = static_cast<double>(aTop) / 15.0;
         const double u1 = 1.0 - static_cast<double>(aTop);
@@ -365,7 +378,14 @@ std::string convergenceMarkdown(const std::vector<ConvergenceResult>& results) {
         for (double e : r.errors) {
             o << " " << num(e, "%.2e") << " |";
         }
-        o << " " << (std::isnan(r.fittedOrder) ? "(exact)" : num(r.fittedOrder, "%.3f")) << " |\n";
+        const double worst =
+            r.errors.empty() ? 0.0 : *std::max_element(r.errors.begin(), r.errors.end());
+        // Errors at the rounding level have no order: say so rather than fit noise.
+        o << " "
+          << (std::isnan(r.fittedOrder) || worst < 1e-6
+                  ? "(exact to rounding: max " + num(worst, "%.1e") + ")"
+                  : num(r.fittedOrder, "%.3f"))
+          << " |\n";
     }
     return o.str();
 }

@@ -52,7 +52,7 @@ std::string benchSvg(const std::vector<BenchPoint>& points, const std::string& t
 // ---- Convergence on analytic scenes (METHOD §8) ----
 enum class ConvergenceScene {
     ConstantMedium,        // f constant, alpha 0.3 per mm: alpha = 1 - 0.7^(L / h_ref)
-    LinearRampExtinction,  // f = x, alpha_tf linear 0 -> 0.99 over the data: closed-form integral
+    LinearRampExtinction,  // f = x, alpha_tf linear 0 -> 0.6, h_ref 5 mm: closed-form integral
 };
 const char* toString(ConvergenceScene s);
 

@@ -155,10 +155,15 @@ int runStress(const StressOptions& o) {
         printFailures(c);
         if (!o.out.empty()) {
             const std::filesystem::path dir = std::filesystem::path(o.out) / dirName(sc.name);
-            writeReproducer(sc, c, dir);
-            const StressCheck again = checker.check(loadReproducer(dir));
-            std::printf("    reproducer: %s (replayed: %s)\n", dir.string().c_str(),
-                        again.ok() ? "passes, NOT reproduced" : "fails again");
+            try {
+                writeReproducer(sc, c, dir);
+                const StressCheck again = checker.check(loadReproducer(dir));
+                std::printf("    reproducer: %s (replayed: %s)\n", dir.string().c_str(),
+                            again.ok() ? "passes, NOT reproduced" : "fails again");
+            } catch (const std::exception& e) {
+                std::printf("    reproducer: %s could not be written or read back: %s\n",
+                            dir.string().c_str(), e.what());
+            }
         }
     }
     const double seconds =

@@ -945,6 +945,31 @@ void writeReproducer(const StressScene& sc, const StressCheck& check,
     f << "sigma_mm " << sigma << "\n";
     f << "check_reference " << (sc.checkReference ? 1 : 0) << "\n";
     f << "inject_pixel " << sc.injectPixel << "\n";
+    // The voxels once more, raw, for volumes the loader refuses (one slice is "2-D" to io).
+    const VolumeGeometry& g = sc.volume->geometry();
+    char geo[512];
+    std::snprintf(geo, sizeof geo,
+                  "raw_geometry %d %d %d %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g "
+                  "%.17g %.17g %.17g %.17g %.17g %.17g",
+                  g.dims.x, g.dims.y, g.dims.z, g.spacingMm.x, g.spacingMm.y, g.spacingMm.z,
+                  g.originMm.x, g.originMm.y, g.originMm.z, g.direction[0][0], g.direction[0][1],
+                  g.direction[0][2], g.direction[1][0], g.direction[1][1], g.direction[1][2],
+                  g.direction[2][0], g.direction[2][1], g.direction[2][2]);
+    f << geo << "\n";
+    f << "raw_type " << (sc.volume->voxelType() == VoxelType::Int16 ? "int16" : "float32") << "\n";
+    {
+        std::ofstream raw(dir / "volume.raw", std::ios::binary);
+        if (sc.volume->voxelType() == VoxelType::Int16) {
+            raw.write(reinterpret_cast<const char*>(sc.volume->int16Voxels().data()),
+                      static_cast<std::streamsize>(sc.volume->voxelCount() * sizeof(std::int16_t)));
+        } else {
+            raw.write(reinterpret_cast<const char*>(sc.volume->floatVoxels().data()),
+                      static_cast<std::streamsize>(sc.volume->voxelCount() * sizeof(float)));
+        }
+        if (!raw) {
+            throw io::IoError((dir / "volume.raw").string(), "could not write the raw voxels");
+        }
+    }
     for (const auto& [index, value] : sc.nonFinite) {
         f << "nonfinite " << index << " " << valueText(value) << "\n";
     }
@@ -959,9 +984,16 @@ void writeReproducer(const StressScene& sc, const StressCheck& check,
 StressScene loadReproducer(const std::filesystem::path& dir) {
     StressScene sc;
     sc.preset = io::loadPreset(dir / "preset.json").preset;
-    io::LoadOptions lo;
-    const VolumePtr loaded = io::loadVolume((dir / "volume.nrrd").string(), lo);
     const std::filesystem::path meta = dir / "case.txt";
+    VolumePtr loaded;
+    std::string loadError;
+    try {
+        loaded = io::loadVolume((dir / "volume.nrrd").string());
+    } catch (const io::IoError& e) {
+        loadError = e.what();  // e.g. a one-slice volume: read volume.raw below
+    }
+    std::optional<VolumeGeometry> rawGeometry;
+    std::string rawType;
     std::ifstream f(meta);
     if (!f) {
         throw io::IoError(meta.string(), "cannot open the reproducer's case.txt");
@@ -998,15 +1030,62 @@ StressScene loadReproducer(const std::filesystem::path& dir) {
                 std::size_t index = 0;
                 std::string value;
                 vs >> index >> value;
-                if (!vs || index >= loaded->voxelCount()) {
+                if (!vs) {
                     throw std::invalid_argument("bad voxel index");
                 }
                 sc.nonFinite.emplace_back(index, parseValue(value));
+            } else if (key == "raw_geometry") {
+                std::istringstream gs(rest);
+                VolumeGeometry g;
+                gs >> g.dims.x >> g.dims.y >> g.dims.z >> g.spacingMm.x >> g.spacingMm.y >>
+                    g.spacingMm.z >> g.originMm.x >> g.originMm.y >> g.originMm.z;
+                for (int c = 0; c < 3; ++c) {
+                    gs >> g.direction[c][0] >> g.direction[c][1] >> g.direction[c][2];
+                }
+                if (!gs) {
+                    throw std::invalid_argument("bad raw_geometry");
+                }
+                rawGeometry = g;
+            } else if (key == "raw_type") {
+                rawType = rest;
             } else {
                 throw std::invalid_argument("unknown key '" + key + "'");
             }
         } catch (const std::exception& e) {
             throw io::IoError(meta.string(), "line " + std::to_string(lineNo) + ": " + e.what());
+        }
+    }
+    if (!loaded) {
+        if (!rawGeometry || (rawType != "int16" && rawType != "float32")) {
+            throw io::IoError((dir / "volume.nrrd").string(),
+                              loadError + " (and case.txt has no raw_geometry / raw_type)");
+        }
+        const VolumeGeometry& g = *rawGeometry;
+        const std::size_t n = static_cast<std::size_t>(g.dims.x) *
+                              static_cast<std::size_t>(g.dims.y) *
+                              static_cast<std::size_t>(g.dims.z);
+        std::ifstream raw(dir / "volume.raw", std::ios::binary);
+        if (rawType == "int16") {
+            std::vector<std::int16_t> v(n);
+            raw.read(reinterpret_cast<char*>(v.data()),
+                     static_cast<std::streamsize>(n * sizeof(std::int16_t)));
+            if (!raw) {
+                throw io::IoError((dir / "volume.raw").string(), "too short for raw_geometry");
+            }
+            loaded = Volume::fromInt16(g, std::move(v));
+        } else {
+            std::vector<float> v(n);
+            raw.read(reinterpret_cast<char*>(v.data()),
+                     static_cast<std::streamsize>(n * sizeof(float)));
+            if (!raw) {
+                throw io::IoError((dir / "volume.raw").string(), "too short for raw_geometry");
+            }
+            loaded = Volume::fromFloat(g, std::move(v));
+        }
+    }
+    for (const auto& nf : sc.nonFinite) {
+        if (nf.first >= loaded->voxelCount()) {
+            throw io::IoError(meta.string(), "nonfinite voxel index out of range");
         }
     }
     if (sc.nonFinite.empty()) {

@@ -1,5 +1,6 @@
-// ImGui helpers (issue 6 item 8: tooltips). Tooltips wrap at 35 em so long METHOD notes stay
-// readable. METHOD: none.
+// ImGui helpers (issue 6 item 8: tooltips, help markers, shadowed overlay text).
+// METHOD: none (presentation).
+// Tooltips wrap at 35 em so long METHOD notes stay readable; shadows are offset by 1 px.
 #include "app/gui/imgui_helpers.h"
 
 namespace focal::app {

@@ -238,8 +238,8 @@ bool drawViewport3D(AppState& state, const ScreenRect& rect, const ViewportImage
                           skipped, static_cast<unsigned long long>(st.bricksVisible),
                           static_cast<unsigned long long>(st.bricksTotal));
             const ImVec2 size = ImGui::CalcTextSize(stats);
-            shadowText(draw, ImVec2(hi.x - size.x - 6, lo.y + 4), IM_COL32(200, 230, 200, 255),
-                       stats);
+            shadowText(draw, ImVec2(hi.x - size.x - 6, hi.y - size.y - 6),
+                       IM_COL32(200, 230, 200, 255), stats);
         }
     }
     draw->PopClipRect();

@@ -477,7 +477,8 @@ void drawFrame(Workbench& wb) {
     const double H = double(io.DisplaySize.y);
     wb.sliceReports = {};
     wb.viewportReport = {};
-    const ViewportImage image{wb.viewTexture.valid() ? &wb.viewTexture : nullptr, wb.viewStatus};
+    const ViewportImage image{wb.viewTexture.valid() ? &wb.viewTexture : nullptr, wb.viewStatus,
+                              wb.shownSerial > 0 ? &wb.shownStats : nullptr};
     if (st.ui.presentation) {
         drawViewport3D(st, ScreenRect{0, 0, W, H}, image, wb.viewportReport);
         return;

@@ -138,6 +138,7 @@ struct RayKernel {
     double depthOffset = 0.0;  // (origin - eye) . viewAxis - zNear, over (zFar - zNear)
     double depthRate = 0.0;    // (d . viewAxis) / (zFar - zNear)
     double dIdxLength = 1.0;   // |dIdx|: index units per mm along the ray
+    dvec3 invDIdx{0.0};        // 1 / dIdx per axis (0 where dIdx is 0): brick exit planes
 
     Vec3<T> at(double t) const { return oIdx + static_cast<T>(t) * dIdx; }
     // Normalised depth delta in [0, 1] of METHOD §5 dmip.
@@ -150,7 +151,7 @@ inline double brickExit(const BrickGrid& grid, const RayKernel<T>& ray, const iv
     double tExit = kInfinity;
     for (int a = 0; a < 3; ++a) {
         const double d = static_cast<double>(ray.dIdx[a]);
-        if (d == 0.0) {
+        if (d == 0.0 || ray.invDIdx[a] == 0.0) {
             continue;
         }
         const int c = d > 0.0 ? b[a] + 1 : b[a];
@@ -210,8 +211,11 @@ inline bool walkCells(const RayKernel<T>& ray, double a, double b, const BrickGr
                      coord(static_cast<float>(p.z), lastBrick.z));
     };
     std::int64_t k = range.first;
+    ivec3 next(0);
+    bool haveNext = false;  // the brick of cell k, found while closing the previous run
     while (k <= range.last) {
-        const ivec3 bk = brickOfCell(k);
+        const ivec3 bk = haveNext ? next : brickOfCell(k);
+        haveNext = false;
         // Last cell of this brick's run: estimate from the exit plane, then correct exactly.
         std::int64_t kEnd = range.last;
         const double tExit = brickExit(grid, ray, bk);
@@ -221,7 +225,13 @@ inline bool walkCells(const RayKernel<T>& ray, double a, double b, const BrickGr
         while (kEnd > k && brickOfCell(kEnd) != bk) {
             --kEnd;
         }
-        while (kEnd < range.last && brickOfCell(kEnd + 1) == bk) {
+        while (kEnd < range.last) {
+            const ivec3 bn = brickOfCell(kEnd + 1);
+            if (bn != bk) {
+                next = bn;
+                haveNext = true;
+                break;
+            }
             ++kEnd;
         }
         ++counters.bricksVisited;

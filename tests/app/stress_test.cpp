@@ -115,6 +115,21 @@ TEST(StressReproducer, NonFiniteVoxelsSurviveTheLoaderPolicy) {
     EXPECT_TRUE(c.ok()) << (c.failures.empty() ? "" : c.failures.front());
 }
 
+TEST(StressReproducer, OneSliceVolumeReplaysFromTheRawCopy) {
+    tbb::global_control gc(tbb::global_control::max_allowed_parallelism, 8);
+    StressScene sc = makeNamedScene(namedIndexOf("one-slice"), 16);
+    ASSERT_EQ(sc.volume->dims().z, 1);
+    sc.injectPixel = 1;
+    StressChecker checker(8);
+    const StressCheck first = checker.check(sc);
+    ASSERT_FALSE(first.ok());
+    test::TempDir tmp;
+    writeReproducer(sc, first, tmp / "case");
+    const StressScene back = loadReproducer(tmp / "case");  // io refuses one slice as 2-D
+    EXPECT_EQ(back.volume->contentHash(), sc.volume->contentHash());
+    EXPECT_FALSE(checker.check(back).ok());
+}
+
 TEST(StressSearch, FirstRandomScenesPass) {
     tbb::global_control gc(tbb::global_control::max_allowed_parallelism, 8);
     StressChecker checker(8);

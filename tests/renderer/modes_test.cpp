@@ -224,7 +224,13 @@ TEST(Modes, BoundaryGivesZeroOpacityOffTheMask) {
         for (int x = 0; x < 32; ++x) {
             const DRay wr = cf.rayD(x, y);
             bool nearMask = false;
-            for (double t = 0.0; t < 400.0 && !nearMask; t += 0.1) {
+            const DInterval chord =
+                clipRayToBox(DRay{sp.volume->indexFromWorld(wr.origin),
+                                  sp.volume->indexFromWorldLinear() * wr.direction},
+                             DBox3{dvec3(-0.5), dvec3(n) - dvec3(0.5)});
+            // 0.25 mm steps with a one-voxel neighbourhood: no cell sample can pass a mask voxel
+            // unseen.
+            for (double t = chord.t0; t < chord.t1 && !nearMask; t += 0.25) {
                 const dvec3 p = sp.volume->indexFromWorld(wr.origin + t * wr.direction);
                 const ivec3 c = ivec3(glm::round(p));
                 for (int dz = -1; dz <= 1 && !nearMask; ++dz) {

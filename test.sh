@@ -13,7 +13,9 @@ phase "set-up and Release build"
 (cd build && ctest --output-on-failure --parallel "$jobs" --timeout 600)
 phase "tests (Release)"
 
-scripts/setup.sh build-asan RelWithDebInfo -DFOCAL_SANITIZE=ON -DFOCAL_BUILD_BENCH=OFF -DFOCAL_BUILD_GUI=OFF
+# -O1 -g1: sanitizer reports keep line numbers while the build stays fast on 2 cores; assertions stay on.
+scripts/setup.sh build-asan Debug -DFOCAL_SANITIZE=ON -DFOCAL_BUILD_BENCH=OFF -DFOCAL_BUILD_GUI=OFF \
+    "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g1" "-DCMAKE_C_FLAGS_DEBUG=-O1 -g1"
 phase "ASan + UBSan build"
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1

@@ -7,6 +7,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 #include "renderer/check.h"
@@ -18,7 +19,8 @@ namespace focal {
 namespace {
 
 template <typename T>
-void rangeOf(const T* data, const Volume& v, ivec3 lo, ivec3 hi, float& mn, float& mx) {
+void rangeOf(const T* data, const Volume& v, ivec3 lo, ivec3 hi, float& mn, float& mx,
+             bool& allFinite) {
     for (int k = lo.z; k <= hi.z; ++k) {
         for (int j = lo.y; j <= hi.y; ++j) {
             const T* row = data + v.linearIndex(0, j, k);
@@ -26,6 +28,7 @@ void rangeOf(const T* data, const Volume& v, ivec3 lo, ivec3 hi, float& mn, floa
                 const auto x = static_cast<float>(row[i]);
                 mn = x < mn ? x : mn;  // NaN compares false: ignored
                 mx = x > mx ? x : mx;
+                allFinite = allFinite && std::isfinite(x);
             }
         }
     }
@@ -68,10 +71,10 @@ BrickGrid BrickGrid::build(const Volume& volume, const FeatureVolumes* features,
                     info.maxValue = -std::numeric_limits<float>::infinity();
                     if (volume.voxelType() == VoxelType::Int16) {
                         rangeOf(volume.int16Voxels().data(), volume, lo, hi, info.minValue,
-                                info.maxValue);
+                                info.maxValue, info.allFinite);
                     } else {
                         rangeOf(volume.floatVoxels().data(), volume, lo, hi, info.minValue,
-                                info.maxValue);
+                                info.maxValue, info.allFinite);
                     }
                     if (!(info.minValue <= info.maxValue)) {
                         info.minValue = 1.0f;  // no finite value: an empty range (min > max)

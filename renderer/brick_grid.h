@@ -24,6 +24,7 @@ struct BrickInfo {
     float maxValue = 0.0f;      // min > max when the apron holds no finite value
     float maxMagnitude = 0.0f;  // max |g| (value/mm); 0 when |g| was not built
     bool anyMask = false;       // any boundary voxel; false when the mask was not built
+    bool allFinite = true;      // no NaN or Inf voxel: every sample in the brick is finite
 };
 
 class BrickGrid {

@@ -416,12 +416,27 @@ TfLut::TfLut(const TransferFunction& tf, int cells) : m_tf(sanitised(tf)) {
             maxB = minB + 1.0;
         }
     }
-    // One padding cell on each side: the ends lie in the constant regions of the TF.
-    const double step = (maxB - minB) / static_cast<double>(n - 2);
-    const double lo = minB - step;
-    m_lo = static_cast<float>(lo);
-    m_hi = static_cast<float>(lo + step * n);
-    m_invStep = static_cast<float>(1.0 / step);
+    // One padding cell on each side: the ends lie in the constant regions of the TF. The float
+    // grid start is rounded DOWN (to-nearest may land on the first breakpoint when the step is
+    // below a float ulp, e.g. a step TF with two points at one value: the front entry, returned
+    // for every value below, would then be the TF above its jump) and kept finite; the step is
+    // recomputed from it and its float reciprocal rounded down, so the grid still ends above maxB.
+    const float fMax = std::numeric_limits<float>::max();
+    const double lo0 = minB - (maxB - minB) / static_cast<double>(n - 2);
+    float loF32 = static_cast<float>(std::fmax(lo0, -static_cast<double>(fMax)));
+    while (static_cast<double>(loF32) > lo0 && loF32 > -fMax) {
+        loF32 = std::nextafter(loF32, -fMax);
+    }
+    const double step = (maxB - static_cast<double>(loF32)) / static_cast<double>(n - 1);
+    float inv32 = static_cast<float>(std::fmin(1.0 / step, static_cast<double>(fMax)));
+    while (static_cast<double>(inv32) > 1.0 / step && inv32 > 0.0f) {
+        inv32 = std::nextafter(inv32, 0.0f);
+    }
+    m_lo = loF32;
+    m_invStep = inv32;
+    m_hi = static_cast<float>(
+        std::fmin(static_cast<double>(loF32) + static_cast<double>(n) / static_cast<double>(inv32),
+                  static_cast<double>(fMax)));
     m_cellsF = static_cast<float>(n);
     // The grid the float lookup actually uses (m_lo rounded to float).
     const double loF = static_cast<double>(m_lo);

@@ -77,7 +77,10 @@ void integrateIso(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, const Se
                 return true;
             }
             const BrickInfo& b = fk.bricks->brick(id);
-            if (!(b.minValue <= b.maxValue) || !(b.maxValue < v || b.minValue > v)) {
+            // A NaN sample (a NaN voxel, or 0 * Inf in the lerp next to an Inf voxel) is below
+            // v, so only a brick of finite voxels may be skipped as wholly above.
+            if (!(b.minValue <= b.maxValue) ||
+                !(b.maxValue < v || (b.minValue > v && b.allFinite))) {
                 return false;
             }
             const bool side = b.minValue > v;

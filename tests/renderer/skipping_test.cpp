@@ -1,8 +1,13 @@
 // Empty-space skipping (METHOD §7): with bricks on and off every mode gives the same image bit for
 // bit (jitter on, focal sphere present), and on a bone-only DVR scene at least half of the brick
-// runs the rays visit are skipped, with correspondingly fewer cells sampled.
+// runs the rays visit are skipped, with correspondingly fewer cells sampled; plus the stress
+// regressions: a step TF's LUT below its jump, and iso bricks holding NaN or Inf voxels.
 #include <gtest/gtest.h>
 
+#include <limits>
+#include <vector>
+
+#include "renderer/synthetic/analytic_volumes.h"
 #include "renderer/synthetic/phantom.h"
 #include "tests/renderer/render_scene.h"
 
@@ -72,6 +77,71 @@ TEST(Skipping, SkipsAtLeastHalfTheBricksOnABoneScene) {
     EXPECT_GT(test::imageAlphaSum(a), 5.0);  // the bone is there
     EXPECT_GT(on.bricksTotal, 0u);
     EXPECT_LT(on.bricksVisible, on.bricksTotal / 2);
+}
+
+// Root cause of stress random/1/1707 (and 744, 3369, 5709, 6056, 7886, 8026): a step TF (two
+// points at one value, alpha 0 then > 0) makes the LUT step far below a float ulp; rounding the
+// grid start to nearest put it ON the jump, so the front entry (returned for every value below)
+// was the opaque side. Bricks below the jump are skipped (exact alpha 0) while the unskipped ray
+// composited them. The LUT must be zero wherever the TF is, and skipping on = off.
+TEST(Skipping, StepTfBelowItsJumpIsTransparentWithAndWithoutBricks) {
+    TransferFunction tf;
+    tf.points = {TfPoint{-5.097202f, vec3(0.7f, 0.5f, 0.5f), 0.0f},
+                 TfPoint{-5.097202f, vec3(0.2f, 0.4f, 0.4f), 0.363f}};
+    const TfLut lut(tf);
+    EXPECT_EQ(tf.evaluate(-8.0).w, 0.0);
+    EXPECT_EQ(lut.lookup(-8.0f).w, 0.0f);
+    EXPECT_EQ(lut.lookup(-5.0f).w, 0.363f);  // the opaque side stays opaque
+    EXPECT_TRUE(lut.transparentOver(-8.0f, -8.0f));
+
+    Scene sc;
+    const ivec3 dims(8, 8, 8);
+    sc.volume = Volume::fromInt16(synthetic::centredGeometry(dims, dvec3(1.0)),
+                                  std::vector<std::int16_t>(512, std::int16_t{-8}));
+    sc.contextTf = tf;
+    sc.focalTf = tf;
+    sc.camera = test::orthoCamera(dvec3(0.3, 1.0, 0.2), 16.0);
+    RenderSettings s;
+    s.context.mode = ContextMode::Dvr;
+    s.focal.enabled = false;
+    s.sampling.stepMm = 0.5f;
+    sc.prepare(s);
+    FrameStats on, off;
+    const Image a = sc.render(s, 4, 4, &on);
+    s.skip.bricks = false;
+    const Image b = sc.render(s, 4, 4, &off);
+    EXPECT_GT(on.counters.bricksSkipped, 0u);
+    EXPECT_TRUE(test::bitIdentical(a, b));
+    EXPECT_EQ(test::imageAlphaSum(b), 0.0);  // exact alpha is 0 at -8 everywhere
+}
+
+// Stress random/1/2323 and 6554: the brick range ignores NaN voxels (and an Inf voxel gives NaN
+// samples through 0 * Inf in the lerp), but a NaN sample is "below" v for iso. A brick whose
+// finite range lies above v was skipped as wholly above, so skipping on found a crossing that the
+// unskipped ray, seeing NaN samples, never had.
+TEST(Skipping, IsoDoesNotSkipANonFiniteBrickAsAbove) {
+    Scene sc;
+    const ivec3 dims(8, 8, 8);
+    std::vector<float> v(512, std::numeric_limits<float>::quiet_NaN());
+    v[3 + 8 * (4 + 8 * 4)] = 1.0f;  // the brick's only finite value: its range is [1, 1]
+    sc.volume = Volume::fromFloat(synthetic::centredGeometry(dims, dvec3(1.0)), std::move(v));
+    sc.contextTf = test::constantTf(vec3(1.0f), 0.5f);
+    sc.focalTf = sc.contextTf;
+    sc.camera = test::orthoCamera(dvec3(0.3, 1.0, 0.2), 16.0);
+    RenderSettings s;
+    s.context.mode = ContextMode::Iso;
+    s.context.iso.valueHu = 0.0f;
+    s.focal.enabled = false;
+    s.sampling.stepMm = 0.5f;
+    sc.prepare(s);
+    ASSERT_FALSE(sc.bricks.brick(0).allFinite);
+    FrameStats on, off;
+    const Image a = sc.render(s, 4, 4, &on);
+    s.skip.bricks = false;
+    const Image b = sc.render(s, 4, 4, &off);
+    EXPECT_GT(on.counters.bricksVisited, 0u);
+    EXPECT_TRUE(test::bitIdentical(a, b));
+    EXPECT_EQ(test::imageAlphaSum(b), 0.0);  // every sample is NaN: never above v
 }
 
 }  // namespace

@@ -14,7 +14,8 @@ int main(int argc, char** argv) {
     CLI::App app{
         "focal: focal region-based volume rendering of CT data.\n"
         "Without a subcommand it opens the workbench on INPUT (default: the built-in phantom).\n"
-        "INPUT is a DICOM folder, a DICOM file, .nrrd/.nhdr, .nii/.nii.gz, .mha/.mhd, or phantom[:WxHxD]."};
+        "INPUT is a DICOM folder, a DICOM file, .nrrd/.nhdr, .nii/.nii.gz, .mha/.mhd, or "
+        "phantom[:WxHxD]."};
     app.require_subcommand(0, 1);
 #ifdef FOCAL_HAVE_GUI
     focal::app::WorkbenchOptions gui;  // top-level options: the workbench (docs/GUI.md)

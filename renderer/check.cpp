@@ -1,10 +1,10 @@
 // The FOCAL_CHECK failure handler: print where and why, then abort (a programmer error, not input).
 // Kept out of line so the macro stays small at every call site.
 // METHOD: none (infrastructure).
+#include "renderer/check.h"
+
 #include <cstdio>
 #include <cstdlib>
-
-#include "renderer/check.h"
 
 namespace focal::detail {
 

@@ -59,8 +59,7 @@ std::uint64_t hashBytes(const void* data, std::size_t bytes, std::uint64_t h) {
 }  // namespace
 
 std::shared_ptr<const Volume> Volume::fromInt16(const VolumeGeometry& geometry,
-                                                std::vector<std::int16_t> voxels,
-                                                VolumeInfo info) {
+                                                std::vector<std::int16_t> voxels, VolumeInfo info) {
     validateGeometry(geometry, voxels.size());
     auto v = std::shared_ptr<Volume>(new Volume());
     v->m_geometry = geometry;

@@ -25,16 +25,17 @@ private:
     std::filesystem::path m_path;
 };
 
-// $FOCAL_DATA_DIR, else the configured default (../shared/data beside the source tree), if it exists.
+// $FOCAL_DATA_DIR, else the configured default (../shared/data beside the source tree), if it
+// exists.
 std::optional<std::filesystem::path> dataDir();
 
 }  // namespace focal::test
 
 // Skips the test (reported by ctest as skipped, never passed) when ../shared/data is absent.
-#define FOCAL_REQUIRE_DATA(var)                                                              \
-    const auto var##_opt = ::focal::test::dataDir();                                         \
-    if (!var##_opt) {                                                                        \
+#define FOCAL_REQUIRE_DATA(var)                                                                  \
+    const auto var##_opt = ::focal::test::dataDir();                                             \
+    if (!var##_opt) {                                                                            \
         GTEST_SKIP() << "SKIPPED LOUDLY: real CT data not found (set FOCAL_DATA_DIR or provide " \
-                        "../shared/data)";                                                   \
-    }                                                                                        \
+                        "../shared/data)";                                                       \
+    }                                                                                            \
     const std::filesystem::path var = *var##_opt

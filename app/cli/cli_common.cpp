@@ -23,7 +23,8 @@ ProgressCallback terminalProgress() {
     auto state = std::make_shared<State>();
     return [state](double fraction, const std::string& stage) {
         const auto now = std::chrono::steady_clock::now();
-        if (stage == state->stage && fraction < 1.0 && now - state->last < std::chrono::milliseconds(100)) {
+        if (stage == state->stage && fraction < 1.0 &&
+            now - state->last < std::chrono::milliseconds(100)) {
             return true;
         }
         state->last = now;

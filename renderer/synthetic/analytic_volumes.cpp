@@ -13,7 +13,8 @@ VolumePtr evaluate(const VolumeGeometry& g, F&& f) {
     const auto count = static_cast<std::size_t>(g.dims.x) * static_cast<std::size_t>(g.dims.y) *
                        static_cast<std::size_t>(g.dims.z);
     std::vector<float> voxels(count);
-    const dmat3 A = g.direction * dmat3(g.spacingMm.x, 0, 0, 0, g.spacingMm.y, 0, 0, 0, g.spacingMm.z);
+    const dmat3 A =
+        g.direction * dmat3(g.spacingMm.x, 0, 0, 0, g.spacingMm.y, 0, 0, 0, g.spacingMm.z);
     std::size_t n = 0;
     for (int k = 0; k < g.dims.z; ++k) {
         for (int j = 0; j < g.dims.y; ++j) {
@@ -23,7 +24,8 @@ VolumePtr evaluate(const VolumeGeometry& g, F&& f) {
             }
         }
     }
-    return Volume::fromFloat(g, std::move(voxels), VolumeInfo{"", "analytic", "value", {}, 0, 0, 0});
+    return Volume::fromFloat(g, std::move(voxels),
+                             VolumeInfo{"", "analytic", "value", {}, 0, 0, 0});
 }
 
 }  // namespace
@@ -58,15 +60,15 @@ VolumePtr makeSphere(const VolumeGeometry& g, dvec3 centreWorldMm, double radius
                      float outside, double blurMm) {
     return evaluate(g, [&](const dvec3&, const dvec3& w) {
         const double d = glm::length(w - centreWorldMm) - radiusMm;
-        const double t = blurMm > 0.0 ? 0.5 * (1.0 - std::tanh(d / blurMm)) : (d <= 0.0 ? 1.0 : 0.0);
+        const double t =
+            blurMm > 0.0 ? 0.5 * (1.0 - std::tanh(d / blurMm)) : (d <= 0.0 ? 1.0 : 0.0);
         return static_cast<double>(outside) + t * (static_cast<double>(inside) - outside);
     });
 }
 
 VolumePtr makeSphereDistance(const VolumeGeometry& g, dvec3 centreWorldMm, double radiusMm) {
-    return evaluate(g, [&](const dvec3&, const dvec3& w) {
-        return glm::length(w - centreWorldMm) - radiusMm;
-    });
+    return evaluate(
+        g, [&](const dvec3&, const dvec3& w) { return glm::length(w - centreWorldMm) - radiusMm; });
 }
 
 VolumePtr makeTrilinearProduct(const VolumeGeometry& g, double scale, double c) {

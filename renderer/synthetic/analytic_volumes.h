@@ -1,6 +1,7 @@
-// Analytic test volumes with known answers: constant, linear ramp, delta, sphere, trilinear product.
-// Standard library + GLM only. Used by the METHOD §8 tests, the stress search and the bench.
-// Values are float volumes unless said otherwise, so that analytic answers are not rounded to int16.
+// Analytic test volumes with known answers: constant, linear ramp, delta, sphere, trilinear
+// product. Standard library + GLM only. Used by the METHOD §8 tests, the stress search and the
+// bench. Values are float volumes unless said otherwise, so that analytic answers are not rounded
+// to int16.
 #pragma once
 
 #include "renderer/volume.h"
@@ -8,7 +9,8 @@
 namespace focal::synthetic {
 
 // Geometry helper: dims, spacing and direction; origin so that the index box is centred at 0 mm.
-VolumeGeometry centredGeometry(ivec3 dims, dvec3 spacingMm = dvec3(1.0), dmat3 direction = dmat3(1.0));
+VolumeGeometry centredGeometry(ivec3 dims, dvec3 spacingMm = dvec3(1.0),
+                               dmat3 direction = dmat3(1.0));
 
 // f = value everywhere.
 VolumePtr makeConstant(const VolumeGeometry& g, float value);

@@ -11,6 +11,7 @@ add_library(focal_cli STATIC
     cli/convert_command.cpp
     cli/render_command.cpp
     cli/compare_command.cpp
+    cli/preset_scene.cpp
     cli/stress_scenes.cpp
     cli/stress_command.cpp
     cli/bench_report.cpp

@@ -16,6 +16,7 @@
 
 #include "app/cli/cli_common.h"
 #include "app/cli/commands.h"
+#include "app/cli/preset_scene.h"
 #include "io/image_io.h"
 #include "io/preset_io.h"
 #include "renderer/brick_grid.h"
@@ -89,34 +90,8 @@ Rendered renderPreset(const std::string& path, const std::vector<std::string>& o
     for (const std::string& w : s.validate()) {
         std::fprintf(stderr, "focal: warning: %s (%s)\n", w.c_str(), path.c_str());
     }
-    const FeatureRequest req = requiredFeatures(s);
-    FeatureVolumesPtr features;
-    if (req.mask || req.gradient || s.debug == DebugView::GradientMagnitude || s.skip.bricks) {
-        features = FeatureVolumes::build(volume, FeatureSettings{}, req, terminalProgress());
-    }
-    BrickGrid bricks;
-    if (s.skip.bricks) {
-        bricks = BrickGrid::build(*volume, features.get(), s.skip.brickSize);
-    }
-    const Camera camera =
-        io::resolveCamera(p, *volume, static_cast<double>(width) / static_cast<double>(height));
-    std::optional<FocalShape> shape;
-    if (p.focalShape) {
-        shape = io::resolveFocalShape(*p.focalShape, *volume);
-    }
-    const TfLut contextLut(p.contextTf);
-    const TfLut focalLut(p.focalTf);
-    RenderInputs in;
-    in.volume = volume.get();
-    in.camera = &camera;
-    in.features = features.get();
-    in.bricks = bricks.empty() ? nullptr : &bricks;
-    in.contextTf = &p.contextTf;
-    in.focalTf = &p.focalTf;
-    in.contextLut = &contextLut;
-    in.focalLut = &focalLut;
-    in.labels = labels;
-    in.focalShape = shape ? &*shape : nullptr;
+    const PresetScene scene(p, volume, labels, width, height, terminalProgress());
+    const RenderInputs& in = scene.inputs();
     CpuRenderer renderer;
     r.image = Image(width, height);
     std::vector<double> ms;

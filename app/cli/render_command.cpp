@@ -15,6 +15,7 @@
 
 #include "app/cli/cli_common.h"
 #include "app/cli/commands.h"
+#include "app/cli/preset_scene.h"
 #include "io/image_io.h"
 #include "io/preset_io.h"
 #include "renderer/brick_grid.h"
@@ -109,38 +110,10 @@ int runRender(const RenderOptions& o) {
     }
     const double loadMs = msSince(tLoad);
 
-    const auto tFeat = std::chrono::steady_clock::now();
-    FeatureRequest req = requiredFeatures(s);
-    FeatureVolumesPtr features;
-    if (req.mask || req.gradient || s.debug == DebugView::GradientMagnitude || s.skip.bricks) {
-        features = FeatureVolumes::build(volume, FeatureSettings{}, req, terminalProgress());
-    }
-    const double featuresMs = msSince(tFeat);
-    const auto tBricks = std::chrono::steady_clock::now();
-    BrickGrid bricks;
-    if (s.skip.bricks) {
-        bricks = BrickGrid::build(*volume, features.get(), s.skip.brickSize);
-    }
-    const double bricksMs = msSince(tBricks);
-
-    const Camera camera = io::resolveCamera(p, *volume, static_cast<double>(width) / height);
-    std::optional<FocalShape> shape;
-    if (p.focalShape) {
-        shape = io::resolveFocalShape(*p.focalShape, *volume);
-    }
-    const TfLut contextLut(p.contextTf);
-    const TfLut focalLut(p.focalTf);
-    RenderInputs in;
-    in.volume = volume.get();
-    in.camera = &camera;
-    in.features = features.get();
-    in.bricks = bricks.empty() ? nullptr : &bricks;
-    in.contextTf = &p.contextTf;
-    in.focalTf = &p.focalTf;
-    in.contextLut = &contextLut;
-    in.focalLut = &focalLut;
-    in.labels = labels.get();
-    in.focalShape = shape ? &*shape : nullptr;
+    const PresetScene scene(p, volume, labels.get(), width, height, terminalProgress());
+    const RenderInputs& in = scene.inputs();
+    const double featuresMs = scene.featuresMs();
+    const double bricksMs = scene.bricksMs();
 
     CpuRenderer renderer;
     Image image(width, height);

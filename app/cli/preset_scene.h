@@ -1,0 +1,44 @@
+// PresetScene: everything one preset needs to be rendered on one volume — features and bricks as
+// the settings require (METHOD §7: nothing the modes do not read), camera and focal shape resolved
+// relative to the volume centre, TF LUTs — and the RenderInputs that point into it.
+#pragma once
+
+#include <optional>
+
+#include "io/preset_io.h"
+#include "renderer/brick_grid.h"
+#include "renderer/camera.h"
+#include "renderer/feature_volumes.h"
+#include "renderer/focal_shape.h"
+#include "renderer/render_inputs.h"
+#include "renderer/renderer.h"
+#include "renderer/transfer_function.h"
+
+namespace focal::cli {
+
+class PresetScene {
+public:
+    // `preset` and `volume` (and `labels`, may be null) must outlive the scene; RenderInputs point
+    // into them. Progress of the feature build goes to `progress`.
+    PresetScene(const io::Preset& preset, const VolumePtr& volume, const Volume* labels, int width,
+                int height, const ProgressCallback& progress = {});
+    PresetScene(const PresetScene&) = delete;
+    PresetScene& operator=(const PresetScene&) = delete;
+
+    const RenderInputs& inputs() const { return m_inputs; }
+    double featuresMs() const { return m_featuresMs; }
+    double bricksMs() const { return m_bricksMs; }
+
+private:
+    FeatureVolumesPtr m_features;
+    BrickGrid m_bricks;
+    Camera m_camera;
+    std::optional<FocalShape> m_shape;
+    TfLut m_contextLut;
+    TfLut m_focalLut;
+    RenderInputs m_inputs;
+    double m_featuresMs = 0.0;
+    double m_bricksMs = 0.0;
+};
+
+}  // namespace focal::cli

@@ -400,24 +400,7 @@ FocalShape shapeFromJ(const Ctx& c, const json& j, const std::string& path) {
         c.warnings->push_back(c.file + ": " + path +
                               ".opening_deg / profile apply to a wedge only (ignored)");
     }
-    ShapeParams params;
-    switch (kind) {
-        case ShapeKind::Sphere:
-            params = Sphere{};
-            break;
-        case ShapeKind::Ellipsoid:
-            params = Ellipsoid{};
-            break;
-        case ShapeKind::Box:
-            params = Box{};
-            break;
-        case ShapeKind::Cylinder:
-            params = Cylinder{};
-            break;
-        case ShapeKind::Wedge:
-            params = wedge;
-            break;
-    }
+    ShapeParams params = shapeParamsFor(kind, wedge);
     return FocalShape(pose, params);
 }
 

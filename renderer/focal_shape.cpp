@@ -137,6 +137,22 @@ std::string_view toString(ShapeKind k) {
     return "sphere";
 }
 
+ShapeParams shapeParamsFor(ShapeKind kind, const Wedge& wedge) {
+    switch (kind) {
+        case ShapeKind::Sphere:
+            return Sphere{};
+        case ShapeKind::Ellipsoid:
+            return Ellipsoid{};
+        case ShapeKind::Box:
+            return Box{};
+        case ShapeKind::Cylinder:
+            return Cylinder{};
+        case ShapeKind::Wedge:
+            break;
+    }
+    return wedge;
+}
+
 std::optional<ShapeKind> shapeKindFromString(std::string_view s) {
     for (const ShapeKind k : {ShapeKind::Sphere, ShapeKind::Ellipsoid, ShapeKind::Box,
                               ShapeKind::Cylinder, ShapeKind::Wedge}) {

@@ -59,6 +59,9 @@ struct Wedge {
 };
 using ShapeParams = std::variant<Sphere, Ellipsoid, Box, Cylinder, Wedge>;
 
+// The parameters of a shape of `kind`; `wedge` is used only when kind is Wedge.
+ShapeParams shapeParamsFor(ShapeKind kind, const Wedge& wedge = {});
+
 // Half-open pixel rectangle [x0, x1) x [y0, y1) (x right, y down, as Camera::generateRay).
 struct PixelRect {
     int x0 = 0;

@@ -311,24 +311,7 @@ FocalShape makeShape(ShapeKind kind, const dvec3& centre, const dvec3& size, con
     pose.centreMm = centre;
     pose.sizeMm = size;
     pose.rotation = rotationFromEulerDeg(rotDeg);
-    ShapeParams params;
-    switch (kind) {
-        case ShapeKind::Sphere:
-            params = Sphere{};
-            break;
-        case ShapeKind::Ellipsoid:
-            params = Ellipsoid{};
-            break;
-        case ShapeKind::Box:
-            params = Box{};
-            break;
-        case ShapeKind::Cylinder:
-            params = Cylinder{};
-            break;
-        case ShapeKind::Wedge:
-            params = Wedge{openingDeg, profile};
-            break;
-    }
+    ShapeParams params = shapeParamsFor(kind, Wedge{openingDeg, profile});
     return FocalShape(pose, params);
 }
 

@@ -139,24 +139,7 @@ std::string applySetting(AppState& state, const std::string& key, const std::str
             return key + ": expected sphere, ellipsoid, box, cylinder or wedge, got `" + value +
                    "`";
         }
-        ShapeParams params = Sphere{};
-        switch (*k) {
-            case ShapeKind::Sphere:
-                params = Sphere{};
-                break;
-            case ShapeKind::Ellipsoid:
-                params = Ellipsoid{};
-                break;
-            case ShapeKind::Box:
-                params = Box{};
-                break;
-            case ShapeKind::Cylinder:
-                params = Cylinder{};
-                break;
-            case ShapeKind::Wedge:
-                params = Wedge{};
-                break;
-        }
+        ShapeParams params = shapeParamsFor(*k);
         scene.focal.setParams(params);
         ++state.sceneVersion;
         return "";

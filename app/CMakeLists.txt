@@ -11,6 +11,7 @@ add_library(focal_cli STATIC
     cli/convert_command.cpp
     cli/render_command.cpp
     cli/compare_command.cpp
+    cli/compare.cpp
     cli/preset_scene.cpp
     cli/stress_scenes.cpp
     cli/stress_command.cpp
@@ -30,10 +31,15 @@ add_library(focal_app_core STATIC
     core/settings_keys.cpp
     core/load_task.cpp
     core/render_service.cpp
+    core/change_set.cpp
     core/slice_overlay.cpp
+    core/session.cpp
+    core/tf_edit.cpp
+    core/settings_store.cpp
 )
 target_include_directories(focal_app_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(focal_app_core PUBLIC focal_io focal_renderer PRIVATE focal_warnings)
+target_compile_definitions(focal_app_core PRIVATE FOCAL_VERSION="${PROJECT_VERSION}")
 
 if(FOCAL_BUILD_GUI)
     find_package(PkgConfig REQUIRED)
@@ -52,10 +58,13 @@ if(FOCAL_BUILD_GUI)
         gui/slice_panel.cpp
         gui/view_panel.cpp
         gui/scene_panels.cpp
+        gui/session_panels.cpp
+        gui/tf_editor.cpp
     )
     target_link_libraries(focal_gui
-        PUBLIC focal_app_core
+        PUBLIC focal_app_core focal_cli
         PRIVATE PkgConfig::IMGUI PkgConfig::EPOXY PkgConfig::STB glfw ${CMAKE_DL_LIBS} focal_warnings)
+    target_compile_definitions(focal_gui PRIVATE FOCAL_PRESET_DIR="${PROJECT_SOURCE_DIR}/presets")
 endif()
 
 add_executable(focal main.cpp)

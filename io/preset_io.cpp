@@ -5,6 +5,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <functional>
@@ -372,6 +373,8 @@ json shapeToJ(const FocalShape& s) {
     j["centre_mm"] = vec2j(s.pose().centreMm);
     j["size_mm"] = vec2j(s.pose().sizeMm);
     j["rotation_deg"] = vec2j(eulerDegFromRotation(s.pose().rotation));
+    const glm::dquat& q = s.pose().rotation;
+    j["rotation_quat"] = json::array({q.w, q.x, q.y, q.z});
     if (const auto* w = std::get_if<Wedge>(&s.params())) {
         j["opening_deg"] = w->openingDeg;
         j["profile"] = std::string(toString(w->profile));
@@ -381,7 +384,8 @@ json shapeToJ(const FocalShape& s) {
 
 FocalShape shapeFromJ(const Ctx& c, const json& j, const std::string& path) {
     const Obj o(c, j, path,
-                {"kind", "centre_mm", "size_mm", "rotation_deg", "opening_deg", "profile"});
+                {"kind", "centre_mm", "size_mm", "rotation_deg", "rotation_quat", "opening_deg",
+                 "profile"});
     ShapeKind kind = ShapeKind::Sphere;
     o.enumeration<ShapeKind>("kind", kind, shapeKindFromString,
                              namesOf({ShapeKind::Sphere, ShapeKind::Ellipsoid, ShapeKind::Box,
@@ -392,6 +396,22 @@ FocalShape shapeFromJ(const Ctx& c, const json& j, const std::string& path) {
     o.vec("size_mm", pose.sizeMm, atLeast(0.0));
     o.vec("rotation_deg", rotDeg, kAny);
     pose.rotation = rotationFromEulerDeg(rotDeg);
+    // The exact quaternion (sessions): Euler degrees in decimal do not give the same bits back.
+    if (o.get("rotation_quat")) {
+        glm::dvec4 q(1.0, 0.0, 0.0, 0.0);
+        o.vec("rotation_quat", q, between(-1.0, 1.0));
+        const double norm = std::sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w);
+        if (!(std::abs(norm - 1.0) <= 1e-6)) {
+            fail(c, o.at("rotation_quat"),
+                 "expected a unit quaternion [w, x, y, z], got one of length " + num2s(norm));
+        }
+        const glm::dquat fromQuat(q.x, q.y, q.z, q.w);
+        if (o.get("rotation_deg") && !(std::abs(glm::dot(fromQuat, pose.rotation)) >= 1.0 - 1e-9)) {
+            fail(c, o.at("rotation_deg"),
+                 "disagrees with rotation_quat (edit one and delete the other)");
+        }
+        pose.rotation = fromQuat;
+    }
     Wedge wedge;
     o.number("opening_deg", wedge.openingDeg, between(0.0, 180.0));
     o.enumeration<WedgeProfile>("profile", wedge.profile, wedgeProfileFromString,
@@ -417,12 +437,90 @@ void isoFromJ(const Ctx& c, const json& j, const std::string& path, IsoSettings&
     o.number("opacity", s.opacity, kUnit);
 }
 
+// ---- Features (METHOD §2) ----
+
+json featuresToJ(const FeatureSettings& f) {
+    return {{"operator", toString(f.gradientOperator)},
+            {"sigma_mm", f.sigmaMm},
+            {"tau_mode", toString(f.tauMode)},
+            {"tau", f.tau},
+            {"hysteresis", f.hysteresis},
+            {"tau_low", f.tauLow},
+            {"contour_source", toString(f.contourSource)}};
+}
+
+void featuresFromJ(const Ctx& c, const json& j, FeatureSettings& f) {
+    const Obj o(
+        c, j, "features",
+        {"operator", "sigma_mm", "tau_mode", "tau", "hysteresis", "tau_low", "contour_source"});
+    o.enumeration<GradientOperator>("operator", f.gradientOperator, gradientOperatorFromString,
+                                    namesOf({GradientOperator::ZuckerHummel,
+                                             GradientOperator::Central, GradientOperator::Sobel}));
+    o.number("sigma_mm", f.sigmaMm, between(0.0, 100.0));
+    o.enumeration<TauMode>("tau_mode", f.tauMode, tauModeFromString,
+                           namesOf({TauMode::Absolute, TauMode::Percentile}));
+    const Range tauRange = f.tauMode == TauMode::Percentile ? between(0.0, 100.0) : atLeast(0.0);
+    o.number("tau", f.tau, tauRange);
+    o.boolean("hysteresis", f.hysteresis);
+    o.number("tau_low", f.tauLow, tauRange);
+    if (f.hysteresis && f.tauLow > f.tau) {
+        fail(c, o.at("tau_low"),
+             "expected a number <= tau (" + num2s(f.tau) + ") with hysteresis, got " +
+                 num2s(f.tauLow));
+    }
+    o.enumeration<ContourSource>("contour_source", f.contourSource, contourSourceFromString,
+                                 namesOf({ContourSource::Value, ContourSource::GradientMagnitude}));
+}
+
+// ---- Session facts ----
+
+json sessionToJ(const SessionInfo& s) {
+    return {{"program", s.program},
+            {"volume_hash", hashToHex(s.volumeHash)},
+            {"volume_dims", json::array({s.volumeDims[0], s.volumeDims[1], s.volumeDims[2]})},
+            {"volume_spacing_mm", vec2j(s.volumeSpacingMm)}};
+}
+
+SessionInfo sessionFromJ(const Ctx& c, const json& j) {
+    const Obj o(c, j, "session", {"program", "volume_hash", "volume_dims", "volume_spacing_mm"});
+    SessionInfo s;
+    o.string("program", s.program);
+    std::string hex;
+    o.string("volume_hash", hex);
+    if (o.get("volume_hash")) {
+        const auto r = std::from_chars(hex.data(), hex.data() + hex.size(), s.volumeHash, 16);
+        if (hex.size() != 16 || r.ec != std::errc() || r.ptr != hex.data() + hex.size()) {
+            fail(c, o.at("volume_hash"), "expected 16 hex digits, got \"" + hex + "\"");
+        }
+    }
+    if (const json* d = o.get("volume_dims")) {
+        if (!d->is_array() || d->size() != 3) {
+            fail(c, o.at("volume_dims"), "expected an array of 3 integers, got " + got(*d));
+        }
+        for (std::size_t a = 0; a < 3; ++a) {
+            const json& e = (*d)[a];
+            if (!e.is_number_integer() || e.get<long long>() < 1 ||
+                e.get<long long>() > (1 << 20)) {
+                fail(c, o.at("volume_dims") + "[" + std::to_string(a) + "]",
+                     "expected an integer in [1, 1048576], got " + got(e));
+            }
+            s.volumeDims[a] = static_cast<int>(e.get<long long>());
+        }
+    }
+    o.vec("volume_spacing_mm", s.volumeSpacingMm, above(0.0));
+    return s;
+}
+
 json presetToJ(const Preset& p) {
     const RenderSettings& s = p.settings;
     json j;
     j["version"] = kPresetVersion;
     j["name"] = p.name;
     j["description"] = p.description;
+    if (p.session) {
+        j["session"] = sessionToJ(*p.session);
+    }
+    j["positions"] = std::string(toString(p.positions));
     j["image"] = {{"width", p.image.width},
                   {"height", p.image.height},
                   {"background", vec2j(p.image.background)}};
@@ -473,6 +571,7 @@ json presetToJ(const Preset& p) {
                      {"specular", jf(s.lighting.specular)},
                      {"shininess", jf(s.lighting.shininess)}};
     j["debug"] = std::string(toString(s.debug));
+    j["features"] = featuresToJ(p.features);
     return j;
 }
 
@@ -494,12 +593,20 @@ Preset presetFromJ(const Ctx& c, const json& root) {
     }
     checkVersion(c, root);
     const Obj top(c, root, "",
-                  {"version", "name", "description", "image", "camera", "sampling", "context",
-                   "focal", "skip", "lighting", "debug"});
+                  {"version", "name", "description", "session", "positions", "image", "camera",
+                   "sampling", "context", "focal", "skip", "lighting", "debug", "features"});
     Preset p;
     RenderSettings& s = p.settings;
     top.string("name", p.name);
     top.string("description", p.description);
+    if (const json* v = top.get("session")) {
+        p.session = sessionFromJ(c, *v);
+    }
+    top.enumeration<PositionFrame>("positions", p.positions, positionFrameFromString,
+                                   namesOf({PositionFrame::VolumeCentre, PositionFrame::World}));
+    if (const json* v = top.get("features")) {
+        featuresFromJ(c, *v, p.features);
+    }
     if (const json* v = top.get("image")) {
         const Obj o(c, *v, "image", {"width", "height", "background"});
         o.integer("width", p.image.width, 1, 16384);
@@ -747,8 +854,139 @@ std::string transferFunctionToJson(const TransferFunction& tf) {
 }
 
 Camera resolveCamera(const Preset& preset, const Volume& volume, double aspect) {
+    if (preset.positions == PositionFrame::World &&
+        preset.cameraPlacement == CameraPlacement::Explicit) {
+        return preset.camera;  // exactly as written
+    }
+    if (preset.positions == PositionFrame::World) {
+        Camera relative = preset.camera;
+        relative.eyeMm -= volume.centreWorld();
+        relative.targetMm -= volume.centreWorld();
+        return placeCamera(preset.cameraPlacement, relative, volume.centreWorld(),
+                           volume.boundingRadiusMm(), aspect);
+    }
     return placeCamera(preset.cameraPlacement, preset.camera, volume.centreWorld(),
                        volume.boundingRadiusMm(), aspect);
+}
+
+std::optional<FocalShape> resolveFocalShape(const Preset& preset, const Volume& volume) {
+    if (!preset.focalShape) {
+        return std::nullopt;
+    }
+    if (preset.positions == PositionFrame::World) {
+        return *preset.focalShape;
+    }
+    return resolveFocalShape(*preset.focalShape, volume);
+}
+
+std::string hashToHex(std::uint64_t hash) {
+    char buf[17];
+    std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(hash));
+    return buf;
+}
+
+std::string checkSessionVolume(const Preset& preset, const Volume& volume) {
+    if (!preset.session) {
+        return "";
+    }
+    const SessionInfo& s = *preset.session;
+    if (s.volumeHash != 0 && s.volumeHash != volume.contentHash()) {
+        return "session.volume_hash: the session was saved on volume " + hashToHex(s.volumeHash) +
+               ", this volume is " + hashToHex(volume.contentHash()) + " (the picture will differ)";
+    }
+    return "";
+}
+
+std::string_view toString(PositionFrame f) {
+    return f == PositionFrame::World ? "world" : "volume-centre";
+}
+
+std::optional<PositionFrame> positionFrameFromString(std::string_view s) {
+    if (s == "world") {
+        return PositionFrame::World;
+    }
+    if (s == "volume-centre") {
+        return PositionFrame::VolumeCentre;
+    }
+    return std::nullopt;
+}
+
+// ---- User settings: lenient, a bad field is a warning and keeps its default ----
+
+UserSettings parseUserSettings(const std::string& jsonText, const std::string& sourceName,
+                               std::vector<std::string>& warnings) {
+    const Ctx c{sourceName, &warnings};
+    const json root = parseText(c, jsonText);
+    if (!root.is_object()) {
+        fail(c, "", "expected a JSON object, got " + got(root));
+    }
+    UserSettings u;
+    auto guarded = [&](const char* key, const std::function<void(const json&)>& read) {
+        const auto it = root.find(key);
+        if (it == root.end()) {
+            return;
+        }
+        try {
+            read(*it);
+        } catch (const IoError& e) {
+            warnings.push_back(sourceName + ": " + e.problem() + " (using the default)");
+        } catch (const std::exception& e) {
+            warnings.push_back(sourceName + ": " + key + ": " + e.what() + " (using the default)");
+        }
+    };
+    const Obj top(c, root, "",
+                  {"version", "window_width", "window_height", "recent_files", "panels_open",
+                   "window_preset", "last_session_dir"});
+    guarded("window_width",
+            [&](const json&) { top.integer("window_width", u.windowWidth, 200, 16384); });
+    guarded("window_height",
+            [&](const json&) { top.integer("window_height", u.windowHeight, 150, 16384); });
+    guarded("recent_files", [&](const json& v) {
+        if (!v.is_array()) {
+            fail(c, "recent_files", "expected an array of strings, got " + got(v));
+        }
+        std::vector<std::string> files;
+        for (const json& e : v) {
+            if (!e.is_string()) {
+                fail(c, "recent_files", "expected an array of strings, got " + got(e));
+            }
+            files.push_back(e.get<std::string>());
+        }
+        u.recentFiles = files;
+    });
+    guarded("panels_open", [&](const json& v) {
+        if (!v.is_object()) {
+            fail(c, "panels_open", "expected an object of booleans, got " + got(v));
+        }
+        std::map<std::string, bool> panels;
+        for (auto it = v.begin(); it != v.end(); ++it) {
+            if (!it->is_boolean()) {
+                fail(c, "panels_open." + it.key(), "expected true or false, got " + got(*it));
+            }
+            panels[it.key()] = it->get<bool>();
+        }
+        u.panelsOpen = panels;
+    });
+    guarded("window_preset", [&](const json&) { top.string("window_preset", u.windowPreset); });
+    guarded("last_session_dir",
+            [&](const json&) { top.string("last_session_dir", u.lastSessionDir); });
+    return u;
+}
+
+std::string userSettingsToJson(const UserSettings& u) {
+    json j;
+    j["version"] = kPresetVersion;
+    j["window_width"] = u.windowWidth;
+    j["window_height"] = u.windowHeight;
+    j["recent_files"] = u.recentFiles;
+    json panels = json::object();
+    for (const auto& [name, open] : u.panelsOpen) {
+        panels[name] = open;
+    }
+    j["panels_open"] = panels;
+    j["window_preset"] = u.windowPreset;
+    j["last_session_dir"] = u.lastSessionDir;
+    return j.dump(2) + "\n";
 }
 
 FocalShape resolveFocalShape(const FocalShape& relative, const Volume& volume) {

@@ -1,14 +1,19 @@
-// Presets: JSON <-> RenderSettings, TransferFunction, Camera, FocalShape and the image size, with a
-// schema version, unknown-key warnings and an IoError per bad field naming its JSON path.
-// METHOD §0, §3, §5-§6: lengths in mm, positions relative to the volume centre (presets/README.md).
+// Presets and sessions: JSON <-> settings, features, TFs, camera, focal shape, image size and
+// session facts, with a schema version, unknown-key warnings and an IoError per bad field (JSON
+// path); the user settings file. METHOD §0, §2, §3, §5-§6: mm; positions per `positions`.
 #pragma once
 
+#include <array>
+#include <cstdint>
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "renderer/camera.h"
+#include "renderer/feature_volumes.h"
 #include "renderer/focal_shape.h"
 #include "renderer/render_settings.h"
 #include "renderer/transfer_function.h"
@@ -25,6 +30,22 @@ struct ImageSpec {
     vec3 background{0.0f};  // linear RGB the premultiplied image is composited over
 };
 
+// What camera.eye_mm / target_mm and focal.shape.centre_mm are measured from. Presets use the
+// volume centre (portable between volumes); workbench sessions use world mm, so the camera and
+// the shape come back bit for bit (x - c + c is not always x in floating point).
+enum class PositionFrame : std::uint8_t { VolumeCentre, World };
+std::string_view toString(PositionFrame f);  // "volume-centre", "world"
+std::optional<PositionFrame> positionFrameFromString(std::string_view s);
+
+// Facts the workbench writes beside a screenshot so the picture can be reproduced and its volume
+// recognised. Never a path, file name or any DICOM patient/study field.
+struct SessionInfo {
+    std::string program;           // "focal 0.1.0"
+    std::uint64_t volumeHash = 0;  // Volume::contentHash(), written as 16 hex digits
+    std::array<int, 3> volumeDims{0, 0, 0};
+    dvec3 volumeSpacingMm{0.0};
+};
+
 // Everything a preset file describes. Positions are RELATIVE TO THE VOLUME CENTRE (the centre of
 // the volume's index box in world mm, Volume::centreWorld()): camera.eyeMm / targetMm and the
 // focal shape's pose.centreMm. resolveCamera() / resolveFocalShape() make them world positions.
@@ -32,6 +53,9 @@ struct Preset {
     std::string name;
     std::string description;
     RenderSettings settings;
+    FeatureSettings features;  // gradient operator, sigma, tau ... (METHOD §2)
+    PositionFrame positions = PositionFrame::VolumeCentre;
+    std::optional<SessionInfo> session;  // written by the workbench's screenshot export
     TransferFunction contextTf = tfPresetSoftTissue();
     TransferFunction focalTf = tfPresetContrastVessels();
     std::optional<FocalShape> focalShape;  // none: no focal region
@@ -63,9 +87,30 @@ TransferFunction parseTransferFunction(const std::string& jsonText, const std::s
                                        std::vector<std::string>* warnings = nullptr);
 std::string transferFunctionToJson(const TransferFunction& tf);
 
-// World-space camera / shape for a volume (aspect = width / height of the output image).
+// World-space camera / shape for a volume (aspect = width / height of the output image), honouring
+// preset.positions (World: eye, target and centre are used as written).
 Camera resolveCamera(const Preset& preset, const Volume& volume, double aspect);
 FocalShape resolveFocalShape(const FocalShape& relative, const Volume& volume);
+std::optional<FocalShape> resolveFocalShape(const Preset& preset, const Volume& volume);
+// Empty when the preset has no session facts or they match `volume`; otherwise what differs
+// ("session.volume_hash: the preset was saved on volume 0123..., this is 4567...").
+std::string checkSessionVolume(const Preset& preset, const Volume& volume);
+std::string hashToHex(std::uint64_t hash);
+
+// The workbench's settings remembered between runs ($XDG_CONFIG_HOME/focal/settings.json).
+// Reading never throws on a bad field: the field keeps its default and a warning names it.
+struct UserSettings {
+    int windowWidth = 1280;
+    int windowHeight = 800;
+    std::vector<std::string> recentFiles;    // most recent first
+    std::map<std::string, bool> panelsOpen;  // collapsing header name -> open
+    std::string windowPreset;                // last W/L preset name ("" = the volume's default)
+    std::string lastSessionDir;              // folder of the last saved/loaded session
+};
+// Malformed JSON or a non-object top level: IoError (the caller warns and uses the defaults).
+UserSettings parseUserSettings(const std::string& jsonText, const std::string& sourceName,
+                               std::vector<std::string>& warnings);
+std::string userSettingsToJson(const UserSettings& settings);
 
 // Names accepted for "tf": "<name>" strings (built-in TF presets).
 std::vector<std::string> builtinTransferFunctionNames();

@@ -105,4 +105,46 @@ BrickGrid BrickGrid::build(const Volume& volume, const FeatureVolumes* features,
     return g;
 }
 
+std::vector<std::uint8_t> brickSkipDistances(const BrickGrid& grid,
+                                             const std::vector<std::uint8_t>& visible) {
+    const ivec3 n = grid.brickCounts();
+    const auto count = static_cast<std::size_t>(grid.brickCount());
+    FOCAL_CHECK(visible.size() == count, "one visibility flag per brick");
+    std::vector<std::uint8_t> d(count);
+    for (std::size_t i = 0; i < count; ++i) {
+        d[i] = visible[i] != 0 ? 0 : static_cast<std::uint8_t>(kMaxSkipDistance);
+    }
+    // Two raster passes with the 26-neighbourhood and unit weights give the exact chessboard
+    // distance (each pass relaxes from the 13 neighbours already final in its scan order).
+    auto pass = [&](int sign) {
+        for (int s = 0; s < grid.brickCount(); ++s) {
+            const int id = sign > 0 ? s : grid.brickCount() - 1 - s;
+            const ivec3 b = grid.brickCoord(id);
+            int best = d[static_cast<std::size_t>(id)];
+            for (int dz = -1; dz <= 1; ++dz) {
+                for (int dy = -1; dy <= 1; ++dy) {
+                    for (int dx = -1; dx <= 1; ++dx) {
+                        // the neighbours before this brick in the scan order
+                        const int order = sign * (dz != 0 ? dz : (dy != 0 ? dy : dx));
+                        if (order >= 0) {
+                            continue;
+                        }
+                        const ivec3 q = b + ivec3(dx, dy, dz);
+                        if (glm::any(glm::lessThan(q, ivec3(0))) ||
+                            glm::any(glm::greaterThanEqual(q, n))) {
+                            continue;
+                        }
+                        best = std::min(
+                            best, d[static_cast<std::size_t>(grid.brickId(q.x, q.y, q.z))] + 1);
+                    }
+                }
+            }
+            d[static_cast<std::size_t>(id)] = static_cast<std::uint8_t>(best);
+        }
+    };
+    pass(+1);
+    pass(-1);
+    return d;
+}
+
 }  // namespace focal

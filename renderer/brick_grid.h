@@ -78,6 +78,13 @@ private:
     std::vector<BrickInfo> m_bricks;
 };
 
+// Chebyshev distance, in bricks, from each brick to the nearest brick with visible[id] != 0 (0 for
+// a visible brick), capped at kMaxSkipDistance. Every brick within distance d - 1 of a brick at
+// distance d >= 1 is invisible, so a ray may jump over that whole cube of bricks in one step.
+constexpr int kMaxSkipDistance = 255;
+std::vector<std::uint8_t> brickSkipDistances(const BrickGrid& grid,
+                                             const std::vector<std::uint8_t>& visible);
+
 // One brick's part of a ray: [t0, t1) in the ray's t (world mm), brick id for BrickGrid::brick().
 struct BrickSpan {
     float t0 = 0.0f;

@@ -1,6 +1,7 @@
 // Camera: pose + perspective/orthographic intrinsics as plain data; rays through pixel centres,
-// projection of world points to pixels, and orbit/zoom/pan/placement helpers (METHOD §0-§1).
-// Choices: pixel (0,0) is the top-left pixel; rays are built in double and rounded once to float.
+// projection of world points to pixels, orbit/zoom/pan/placement and focal framing (METHOD §0-§1,
+// §6). Choices: pixel (0,0) is the top-left pixel; rays are built in double and rounded once to
+// float.
 #pragma once
 
 #include <cstdint>
@@ -11,6 +12,8 @@
 #include "renderer/math.h"
 
 namespace focal {
+
+class FocalShape;
 
 enum class Projection : std::uint8_t { Perspective, Orthographic };
 std::string_view toString(Projection p);  // "perspective", "orthographic"
@@ -50,6 +53,7 @@ struct Camera {
     // Empty when the camera is unusable (zero view direction, up parallel to it, bad fov/height,
     // non-finite values).
     std::optional<std::string> validate() const;
+    bool operator==(const Camera&) const = default;
 };
 
 // Orthonormal camera frame and the per-image constants, precomputed once per frame so that a
@@ -127,6 +131,17 @@ Camera anchorCamera(const dvec3& centreMm, double radiusMm);
 // smaller of the vertical and horizontal view with marginFactor (>= 1) to spare.
 Camera fitCamera(const Camera& camera, const dvec3& centreMm, double radiusMm, double aspect,
                  double marginFactor = 1.05);
+// Frame a focal shape (issue 5 item 5, paper Fig. 6's enlarged focal region): keep the view
+// direction, up, projection and fov of `camera`, aim it at the shape's centre and choose the
+// distance (perspective) or orthoHeightMm (orthographic, eye 2 bounding radii back, nearMm 0) so
+// that shape.screenBounds() on a width x height image covers `fraction` of the image, measured as
+// the larger of its width and height fractions. The bound is whole pixels, so the result is the
+// closer of the two cameras on either side of the fraction (within a pixel or two of it; on images
+// of a few pixels the fraction may be out of reach). An empty shape or an unusable camera or size
+// returns `camera` unchanged. FocalShape is declared in renderer/focal_shape.h.
+inline constexpr double kFocalFrameFraction = 0.8;
+Camera frameFocalShape(const Camera& camera, const FocalShape& shape, int width, int height,
+                       double fraction = kFocalFrameFraction);
 // Resolve a preset camera: `relative` has eye/target relative to the volume centre.
 // Explicit adds centreMm; Anchor ignores `relative`; Fit uses its direction, up and intrinsics.
 Camera placeCamera(CameraPlacement placement, const Camera& relative, const dvec3& centreMm,

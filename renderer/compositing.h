@@ -4,7 +4,9 @@
 // despite rounding.
 #pragma once
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <type_traits>
 
 #include "renderer/math.h"
@@ -29,10 +31,58 @@ struct RgbaT {
 };
 using Rgba = RgbaT<float>;
 
+// log2 of a positive normal float: x = m 2^e with m in [sqrt(1/2), sqrt(2)), ln m = 2 atanh(s),
+// s = (m - 1)/(m + 1), |s| <= 0.172, by its series to s^9 (truncation < 3e-9 relative). Written
+// as plain IEEE operations so that the SIMD lanes (simd/chunk_sampler.cpp) repeat them exactly.
+inline float log2Series(float x) {
+    const auto bits = std::bit_cast<std::uint32_t>(x);
+    int e = static_cast<int>(bits >> 23) - 127;
+    float m = std::bit_cast<float>((bits & 0x007fffffu) | 0x3f800000u);
+    if (m > 1.41421356f) {
+        m = m * 0.5f;
+        e = e + 1;
+    }
+    const float s = (m - 1.0f) / (m + 1.0f);
+    const float s2 = s * s;
+    float p = 1.0f / 9.0f;
+    p = p * s2 + 1.0f / 7.0f;
+    p = p * s2 + 1.0f / 5.0f;
+    p = p * s2 + 1.0f / 3.0f;
+    p = p * s2 + 1.0f;
+    const float ln = 2.0f * s * p;
+    return ln * 1.44269504f + static_cast<float>(e);
+}
+
+// (ln 2)^i / i!, i = 0 ... 6, rounded once to float.
+inline constexpr float kExp2Taylor[7] = {
+    1.0f,
+    static_cast<float>(0.6931471805599453),
+    static_cast<float>(0.6931471805599453 * 0.6931471805599453 / 2.0),
+    static_cast<float>(0.3330246519889294 / 6.0),
+    static_cast<float>(0.2308350985830834 / 24.0),
+    static_cast<float>(0.1600026977571413 / 120.0),
+    static_cast<float>(0.1109054188323476 / 720.0),
+};
+
+// 2^z for z <= 0 (clamped below at -126): 2^n times the Taylor series of 2^f = e^(f ln 2) to
+// f^6 with f = z - n in [-1/2, 1/2] (truncation < 2e-7 relative); plain IEEE operations as above.
+inline float exp2Series(float z) {
+    z = z < -126.0f ? -126.0f : z;
+    const float n = std::floor(z + 0.5f);
+    const float f = z - n;
+    float p = kExp2Taylor[6];
+    for (int i = 5; i >= 0; --i) {
+        p = p * f + kExp2Taylor[i];
+    }
+    const auto scale = static_cast<std::uint32_t>(static_cast<int>(n) + 127) << 23;
+    return p * std::bit_cast<float>(scale);
+}
+
 // Step correction 1 - (1 - a)^r of the float path (METHOD §3) without expm1f/log1pf, which cost
 // ~100 ns per sample here (measured): a < 1/64 and r <= 4 use the binomial series to the a^4 term
-// (truncation < 1e-8), otherwise 1 - exp2(r log2(1 - a)) (1 - a is exact to 2^-24 relative for
-// a >= 1/64). Absolute error <= 2e-6 vs the exact form (tested); double keeps the exact form.
+// (truncation < 1e-8), otherwise 1 - exp2(r log2(1 - a)) with the series above (1 - a is exact
+// to 2^-24 relative for a >= 1/64). Absolute error <= 2e-6 vs the exact form (tested); double
+// keeps the exact form.
 template <typename T>
 inline T fastCorrectOpacity(T a, T r) {
     if constexpr (!std::is_same_v<T, float>) {
@@ -49,7 +99,7 @@ inline T fastCorrectOpacity(T a, T r) {
             const float c4 = c3 * (3.0f - r) * 0.25f;
             return a * (c1 + a * (c2 + a * (c3 + a * c4)));
         }
-        const float v = 1.0f - std::exp2(r * std::log2(1.0f - a));
+        const float v = 1.0f - exp2Series(r * log2Series(1.0f - a));
         return v < 0.0f ? 0.0f : (v > 1.0f ? 1.0f : v);
     }
 }

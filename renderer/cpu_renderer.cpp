@@ -1,12 +1,12 @@
-// CpuRenderer (METHOD §1, §4, §7, §8): per frame it resolves the settings (reference mode), bakes
-// the TF LUTs and the per-brick visibility tables, then traces each pixel of a fixed 16 x 16 tile
-// grid in parallel. Counters are integers summed per tile; no allocation or virtual call per
-// sample.
+// CpuRenderer (METHOD §1, §4, §7, §8): resolves settings, bakes TF LUTs and per-brick tables, then
+// traces each pixel (or each pixel of a mask: the incremental recast) of a fixed 16 x 16 tile grid
+// in parallel, draws the focal outline rim; integer counters per tile, no per-sample allocation.
 #include "renderer/cpu_renderer.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <array>
 #include <chrono>
 #include <cmath>
 
@@ -56,6 +56,8 @@ struct FrameSetup {
     const TfLut* focalLut = nullptr;
     std::vector<std::uint8_t> contextVisible;
     std::vector<std::uint8_t> focalVisible;
+    std::vector<std::uint8_t> contextSkip;  // brickSkipDistances of the two tables above
+    std::vector<std::uint8_t> focalSkip;
     DBox3 indexBox;
     dvec3 eye{0.0};
     dvec3 viewAxis{0.0, 0.0, 1.0};
@@ -66,6 +68,32 @@ struct FrameSetup {
 
 bool brickHasFinite(const BrickInfo& b) {
     return b.minValue <= b.maxValue;
+}
+
+// brickSkipDistances is a pure function of the brick counts and one visibility table, and costs
+// milliseconds on a CT-sized grid (~4 ms for both tables of the liver's 61k bricks, measured),
+// more than a small context-off frame; a per-thread memo of the last two tables keeps it out of
+// frames whose tables did not change (the common case: the camera or the focal shape moved).
+std::vector<std::uint8_t> memoSkipDistances(const BrickGrid& g,
+                                            const std::vector<std::uint8_t>& visible) {
+    struct Memo {
+        ivec3 counts{-1};
+        std::vector<std::uint8_t> visible;
+        std::vector<std::uint8_t> distances;
+    };
+    thread_local std::array<Memo, 2> memo;
+    thread_local std::size_t next = 0;
+    for (const Memo& m : memo) {
+        if (m.counts == g.brickCounts() && m.visible == visible) {
+            return m.distances;
+        }
+    }
+    Memo& m = memo[next];
+    next = 1 - next;
+    m.counts = g.brickCounts();
+    m.visible = visible;
+    m.distances = brickSkipDistances(g, visible);
+    return m.distances;
 }
 
 void buildVisibility(FrameSetup& f) {
@@ -91,6 +119,8 @@ void buildVisibility(FrameSetup& f) {
         visible += ctx ? 1u : 0u;
     }
     f.bricksVisible = visible;
+    f.contextSkip = memoSkipDistances(g, f.contextVisible);
+    f.focalSkip = memoSkipDistances(g, f.focalVisible);
 }
 
 // Resolves settings and tables; returns false when there is nothing to render.
@@ -105,9 +135,7 @@ bool setupFrame(const RenderInputs& in, const RenderSettings& settings, bool for
     f.volume = &vol;
     f.features = in.features;
     f.labels = in.labels;
-    f.shape = f.s.focal.enabled && in.focalShape != nullptr && !in.focalShape->isEmpty()
-                  ? in.focalShape
-                  : nullptr;
+    f.shape = CpuRenderer::activeShape(in, f.s);
     const double sMin = vol.minSpacingMm();
     SamplingSettings& smp = f.s.sampling;
     if (smp.reference) {
@@ -191,8 +219,8 @@ FrameKernel<T, V> makeKernel(const FrameSetup& f, const V* voxels) {
     if (!(k.focal.hRefMm > T(0))) {
         k.focal.hRefMm = T(1);
     }
-    k.contextVisible = f.bricks != nullptr ? f.contextVisible.data() : nullptr;
-    k.focalVisible = f.bricks != nullptr ? f.focalVisible.data() : nullptr;
+    k.contextSkip = f.bricks != nullptr ? f.contextSkip.data() : nullptr;
+    k.focalSkip = f.bricks != nullptr ? f.focalSkip.data() : nullptr;
     k.ctx = f.s.context;
     k.foc = f.s.focal;
     k.light = f.s.lighting;
@@ -254,10 +282,25 @@ RgbaT<T> tracePixel(const FrameKernel<T, V>& fk, const FrameSetup& f, const DRay
     return acc.result();
 }
 
+// The focal outline of one frame: the rim pixels and the premultiplied colour drawn over them.
+struct OutlinePass {
+    PixelMask rim;
+    vec4 colour{0.0f};  // premultiplied (opacity * rgb, opacity)
+    bool active = false;
+};
+
+// Outline over a premultiplied pixel: o + (1 - o.alpha) * p (keeps 0 <= rgb <= alpha <= 1).
+inline vec4 overOutline(const OutlinePass& o, const vec4& p) {
+    const float keep = 1.0f - o.colour.w;
+    return vec4(o.colour.x + keep * p.x, o.colour.y + keep * p.y, o.colour.z + keep * p.z,
+                std::fmin(o.colour.w + keep * p.w, 1.0f));
+}
+
+// mask: null = every pixel of the region; otherwise only its set pixels are traced and written.
 template <typename T, typename V>
 void renderTiles(const FrameSetup& f, const V* voxels, const CameraFrame& cam,
-                 const PixelRegion& region, Image& image,
-                 std::vector<FrameCounters>& tileCounters) {
+                 const PixelRegion& region, const PixelMask* mask, const OutlinePass& outline,
+                 Image& image, std::vector<FrameCounters>& tileCounters) {
     const FrameKernel<T, V> fk = makeKernel<T, V>(f, voxels);
     const int w = image.width();
     const int h = image.height();
@@ -281,6 +324,9 @@ void renderTiles(const FrameSetup& f, const V* voxels, const CameraFrame& cam,
                 FrameCounters& c = tileCounters[static_cast<std::size_t>(tile)];
                 for (int y = y0; y < y1; ++y) {
                     for (int x = x0; x < x1; ++x) {
+                        if (mask != nullptr && !mask->test(x, y)) {
+                            continue;
+                        }
                         const DRay wr = cam.rayD(static_cast<double>(x), static_cast<double>(y));
                         const double j =
                             jitter
@@ -291,8 +337,11 @@ void renderTiles(const FrameSetup& f, const V* voxels, const CameraFrame& cam,
                                 : 0.0;
                         RayRecord rec;
                         const RgbaT<T> px = tracePixel(fk, f, wr, j, c, rec, nullptr);
-                        image.at(x, y) = vec4(static_cast<float>(px.r), static_cast<float>(px.g),
-                                              static_cast<float>(px.b), static_cast<float>(px.a));
+                        const vec4 out(static_cast<float>(px.r), static_cast<float>(px.g),
+                                       static_cast<float>(px.b), static_cast<float>(px.a));
+                        image.at(x, y) = outline.active && outline.rim.test(x, y)
+                                             ? overOutline(outline, out)
+                                             : out;
                         if (image.hasDepth()) {
                             image.depthAt(x, y) = static_cast<float>(rec.firstHitT);
                         }
@@ -302,23 +351,35 @@ void renderTiles(const FrameSetup& f, const V* voxels, const CameraFrame& cam,
         });
 }
 
-}  // namespace
-
-void CpuRenderer::render(const RenderInputs& inputs, const RenderSettings& settings,
-                         const PixelRegion& requested, Image& image, FrameStats& stats) {
+// The whole frame, or only the set pixels of `mask` (same per-pixel code either way).
+void renderFrame(const RenderInputs& inputs, const RenderSettings& settings,
+                 const PixelRegion& requested, const PixelMask* mask, Image& image,
+                 FrameStats& stats) {
     const auto t0 = std::chrono::steady_clock::now();
     stats = FrameStats{};
-    const PixelRegion region = requested.clipped(image.width(), image.height());
+    PixelRegion region = requested.clipped(image.width(), image.height());
+    if (mask != nullptr) {
+        const PixelRect mb = mask->bounds();
+        region = PixelRegion{std::max(region.x0, mb.x0), std::max(region.y0, mb.y0),
+                             std::min(region.x1, mb.x1), std::min(region.y1, mb.y1)};
+        if (region.x1 <= region.x0 || region.y1 <= region.y0) {
+            region = PixelRegion{0, 0, 0, 0};
+        }
+    }
+    std::uint64_t pixels = 0;
     for (int y = region.y0; y < region.y1; ++y) {
         for (int x = region.x0; x < region.x1; ++x) {
+            if (mask != nullptr && !mask->test(x, y)) {
+                continue;
+            }
+            ++pixels;
             image.at(x, y) = vec4(0.0f);
             if (image.hasDepth()) {
                 image.depthAt(x, y) = kInfinity;
             }
         }
     }
-    stats.pixels = static_cast<std::uint64_t>(std::max(0, region.x1 - region.x0)) *
-                   static_cast<std::uint64_t>(std::max(0, region.y1 - region.y0));
+    stats.pixels = pixels;
     FrameSetup f;
     if (inputs.camera == nullptr || inputs.camera->validate().has_value() || stats.pixels == 0 ||
         !setupFrame(inputs, settings, false, f)) {
@@ -341,6 +402,20 @@ void CpuRenderer::render(const RenderInputs& inputs, const RenderSettings& setti
             cast = PixelRegion{0, 0, 0, 0};
         }
     }
+    // The outline (issue 5 item 4): an inner rim of the footprint, a function of the per-pixel
+    // ray-vs-shape test only, so a recast of the changed footprints reproduces it exactly.
+    OutlinePass outline;
+    const int outlineRadius = outlineRadiusPx(f.s.focal.outlineWidthPx);
+    if (f.shape != nullptr && outlineRadius > 0 && cast.x1 > cast.x0 && cast.y1 > cast.y0) {
+        const PixelMask footprint =
+            focalFootprint(f.shape, *inputs.camera, image.width(), image.height(), outlineRadius);
+        outline.rim =
+            outlineRim(footprint, image.width(), image.height(), f.s.focal.outlineWidthPx);
+        const float a = outlineOpacity(f.s.focal.outlineWidthPx);
+        const vec3 c = f.s.focal.outlineColour;
+        outline.colour = vec4(a * c.x, a * c.y, a * c.z, a);
+        outline.active = !outline.rim.bounds().empty();
+    }
     stats.bricksTotal =
         f.bricks != nullptr ? static_cast<std::uint64_t>(f.bricks->brickCount()) : 0;
     stats.bricksVisible = f.bricksVisible;
@@ -352,16 +427,16 @@ void CpuRenderer::render(const RenderInputs& inputs, const RenderSettings& setti
     if (vol.voxelType() == VoxelType::Int16) {
         const std::int16_t* v = vol.int16Voxels().data();
         if (f.doublePath) {
-            renderTiles<double>(f, v, cam, cast, image, tiles);
+            renderTiles<double>(f, v, cam, cast, mask, outline, image, tiles);
         } else {
-            renderTiles<float>(f, v, cam, cast, image, tiles);
+            renderTiles<float>(f, v, cam, cast, mask, outline, image, tiles);
         }
     } else {
         const float* v = vol.floatVoxels().data();
         if (f.doublePath) {
-            renderTiles<double>(f, v, cam, cast, image, tiles);
+            renderTiles<double>(f, v, cam, cast, mask, outline, image, tiles);
         } else {
-            renderTiles<float>(f, v, cam, cast, image, tiles);
+            renderTiles<float>(f, v, cam, cast, mask, outline, image, tiles);
         }
     }
     for (const FrameCounters& c : tiles) {
@@ -369,6 +444,47 @@ void CpuRenderer::render(const RenderInputs& inputs, const RenderSettings& setti
     }
     stats.tiles = tiles.size();
     stats.traceMs = msSince(t1);
+    stats.frameMs = msSince(t0);
+}
+
+}  // namespace
+
+const FocalShape* CpuRenderer::activeShape(const RenderInputs& inputs,
+                                           const RenderSettings& settings) {
+    return settings.focal.enabled && inputs.focalShape != nullptr && !inputs.focalShape->isEmpty()
+               ? inputs.focalShape
+               : nullptr;
+}
+
+void CpuRenderer::render(const RenderInputs& inputs, const RenderSettings& settings,
+                         const PixelRegion& requested, Image& image, FrameStats& stats) {
+    renderFrame(inputs, settings, requested, nullptr, image, stats);
+}
+
+void CpuRenderer::render(const RenderInputs& inputs, const RenderSettings& settings,
+                         const PixelMask& mask, Image& image, FrameStats& stats) {
+    renderFrame(inputs, settings, PixelRegion::whole(), &mask, image, stats);
+}
+
+PixelMask CpuRenderer::focalChangeMask(const RenderInputs& inputs, const RenderSettings& settings,
+                                       const FocalShape* previousShape, int width, int height) {
+    if (inputs.camera == nullptr) {
+        return PixelMask{};
+    }
+    const PixelMask before = focalFootprint(previousShape, *inputs.camera, width, height);
+    const PixelMask after =
+        focalFootprint(activeShape(inputs, settings), *inputs.camera, width, height);
+    return PixelMask::unite(before, after);
+}
+
+void CpuRenderer::recastFocal(const RenderInputs& inputs, const RenderSettings& settings,
+                              const FocalShape* previousShape, Image& image, FrameStats& stats) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const PixelMask mask =
+        focalChangeMask(inputs, settings, previousShape, image.width(), image.height());
+    const double maskMs = msSince(t0);
+    render(inputs, settings, mask, image, stats);
+    stats.setupMs += maskMs;
     stats.frameMs = msSince(t0);
 }
 

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "renderer/compositing.h"
+#include "renderer/focal_footprint.h"
 #include "renderer/renderer.h"
 
 namespace focal {
@@ -21,6 +22,25 @@ public:
                 FrameStats& stats) {
         render(inputs, settings, PixelRegion::whole(), image, stats);
     }
+    // Only the pixels set in `mask` (those inside the image); every other pixel of `image` is left
+    // as it is. Each recast pixel gets exactly the bits render() gives it (the same per-pixel
+    // code, outline included). stats.pixels counts the mask's pixels, rays_cast the recast rays.
+    void render(const RenderInputs& inputs, const RenderSettings& settings, const PixelMask& mask,
+                Image& image, FrameStats& stats);
+
+    // METHOD §7, recast only what changed: `image` holds a full render of the same inputs and
+    // settings except the focal shape, focal TF or focal settings (same camera, context, volume,
+    // features and image size); recasts the pixels whose rays meet `previousShape` or the new
+    // shape, after which `image` equals a full render() bit for bit. previousShape: the shape
+    // `image` was rendered with, null when that frame had no focal region (focal.enabled false).
+    void recastFocal(const RenderInputs& inputs, const RenderSettings& settings,
+                     const FocalShape* previousShape, Image& image, FrameStats& stats);
+    // The pixels recastFocal() recasts: the union of both footprints inside the image.
+    static PixelMask focalChangeMask(const RenderInputs& inputs, const RenderSettings& settings,
+                                     const FocalShape* previousShape, int width, int height);
+    // The shape a frame of these inputs and settings draws (null: no focal region).
+    static const FocalShape* activeShape(const RenderInputs& inputs,
+                                         const RenderSettings& settings);
 
     // One world ray through exactly the per-pixel code of render() (for tests and probes): the
     // lattice jitter is given; doublePrecision runs the double path with the exact TF at the

@@ -57,6 +57,16 @@ public:
         return k;
     }
 
+    // The smallest k whose interior midpoint (k + 1/2 + j) h is >= t, for the brick walk's run
+    // ends. Monotone in t (so runs never overlap or leave gaps); not corrected to the last ulp,
+    // which the bricks' one-voxel apron absorbs (METHOD §7). Saturates for |t| beyond 2^62 h.
+    std::int64_t firstMidAtOrAfter(double t) const {
+        constexpr double kLimit = 4.0e18;
+        double q = std::ceil(t * m_invH - 0.5 - m_j);
+        q = !(q > -kLimit) ? -kLimit : (q > kLimit ? kLimit : q);  // also NaN
+        return static_cast<std::int64_t>(q);
+    }
+
     // The cells that meet [a, b): first contains a, last is the last with tau_k < b.
     CellRange cells(double a, double b) const {
         if (!(b > a) || !std::isfinite(a) || !std::isfinite(b)) {

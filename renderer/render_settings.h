@@ -72,6 +72,7 @@ struct SamplingSettings {
     float earlyTerminationEps = 1.0f / 255.0f;  // stop when T <= eps; 0 disables
     bool reference = false;  // double, h = s_min/16, TF from control points, no jitter/term/skip
     std::uint32_t seed = 0;  // frame seed of the jitter hash
+    bool operator==(const SamplingSettings&) const = default;
 };
 
 // Blinn-Phong headlight (METHOD §4). Light = eye direction; two-sided normals.
@@ -80,6 +81,7 @@ struct LightingSettings {
     float diffuse = 0.7f;
     float specular = 0.3f;
     float shininess = 32.0f;
+    bool operator==(const LightingSettings&) const = default;
 };
 
 // `boundary` (METHOD §5): Eq. 1 on mask voxels with the silhouette term of Eq. 2.
@@ -88,6 +90,7 @@ struct BoundarySettings {
     float ks = 1.0f;        // silhouette enhancement
     float n = 2.0f;         // sharpness exponent
     bool softMask = false;  // trilinear mask instead of nearest voxel
+    bool operator==(const BoundarySettings&) const = default;
 };
 
 // `dmip` (METHOD §5): depth-cued MIP of the contour volume.
@@ -98,6 +101,7 @@ struct DmipSettings {
     float opacityScale = 1.0f;        // alpha = value * opacityScale
     vec3 colourLo{0.0f, 0.0f, 0.0f};  // ramp colour at value 0
     vec3 colourHi{1.0f, 1.0f, 1.0f};  // ramp colour at value 1
+    bool operator==(const DmipSettings&) const = default;
 };
 
 // `iso` (METHOD §5), for the context and the focal region.
@@ -105,11 +109,13 @@ struct IsoSettings {
     float valueHu = 150.0f;
     vec3 colour{0.9f, 0.85f, 0.75f};
     float opacity = 1.0f;  // < 1 lets later crossings show through
+    bool operator==(const IsoSettings&) const = default;
 };
 
 // `mip` focal mode: the maximum of f over the segment, through the focal TF.
 struct MipSettings {
     float opacityScale = 1.0f;  // alpha of the MIP layer = alpha_tf(max) * opacityScale
+    bool operator==(const MipSettings&) const = default;
 };
 
 struct ContextSettings {
@@ -120,6 +126,7 @@ struct ContextSettings {
     BoundarySettings boundary;
     DmipSettings dmip;
     IsoSettings iso;
+    bool operator==(const ContextSettings&) const = default;
 };
 
 struct FocalSettings {
@@ -130,12 +137,14 @@ struct FocalSettings {
     MipSettings mip;
     float outlineWidthPx = 0.0f;  // thin outline of the focal border (0 = off)
     vec3 outlineColour{1.0f, 0.9f, 0.2f};
+    bool operator==(const FocalSettings&) const = default;
 };
 
 // Empty-space skipping (METHOD §7).
 struct SkipSettings {
     bool bricks = true;
     int brickSize = 8;
+    bool operator==(const SkipSettings&) const = default;
 };
 
 struct RenderSettings {
@@ -148,6 +157,8 @@ struct RenderSettings {
 
     // Clamps NaN / out-of-range fields to usable values; one warning per field changed.
     std::vector<std::string> validate();
+    // Field by field (what the render service diffs to decide what to recast).
+    bool operator==(const RenderSettings&) const = default;
 };
 
 }  // namespace focal

@@ -402,7 +402,7 @@ std::vector<std::string> TransferFunction::validate() const {
 
 // ---- LUT ----
 
-TfLut::TfLut() : m_entries(2, vec4(0.0f)), m_state(1, CellState::AllZero) {}
+TfLut::TfLut() : m_entries(2, vec4(0.0f)), m_state(1, CellState::AllZero), m_state32(1, 0) {}
 
 TfLut::TfLut(const TransferFunction& tf, int cells) : m_tf(sanitised(tf)) {
     const int n = std::max(cells, 4);
@@ -453,6 +453,10 @@ TfLut::TfLut(const TransferFunction& tf, int cells) : m_tf(sanitised(tf)) {
         m_state[static_cast<std::size_t>(i)] = !anyPositive ? CellState::AllZero
                                                : !anyZero   ? CellState::Positive
                                                             : CellState::Mixed;
+    }
+    m_state32.resize(m_state.size());
+    for (std::size_t i = 0; i < m_state.size(); ++i) {
+        m_state32[i] = static_cast<std::int32_t>(m_state[i]);
     }
     // Beyond the padded grid the TF is constant, so the end entries are exact there.
     int maxLabel = -1;

@@ -163,6 +163,18 @@ public:
     const TransferFunction& transferFunction() const { return m_tf; }
     float hRefMm() const { return m_tf.hRefMm; }
     bool hasLabelObjects() const { return !m_labelHas.empty(); }
+    // The tables of lookup(value) for code that repeats it lane by lane (simd/chunk_sampler):
+    // entries are 4 floats each (cells + 1 of them), state one int32 per cell.
+    struct Tables {
+        const float* entries = nullptr;
+        const std::int32_t* state = nullptr;
+        float lo = 0.0f;
+        float invStep = 1.0f;
+        float cellsF = 1.0f;
+    };
+    Tables tables() const {
+        return {&m_entries.front().x, m_state32.data(), m_lo, m_invStep, m_cellsF};
+    }
     float lo() const { return m_lo; }
     float hi() const { return m_hi; }
     int cells() const { return static_cast<int>(m_state.size()); }
@@ -176,6 +188,7 @@ private:
     float m_cellsF = 1.0f;
     std::vector<vec4> m_entries;  // cells + 1, at lo + i * step
     std::vector<CellState> m_state;
+    std::vector<std::int32_t> m_state32;   // m_state as int32, for 32-bit gathers
     std::vector<std::uint8_t> m_labelHas;  // per label id: 1 when a label object decides it
     std::vector<vec4> m_labelRgba;
     std::vector<ValueRange> m_positive;

@@ -25,24 +25,27 @@ focal_add_gtest(renderer_tests unit 120
     renderer/volume_test.cpp
     renderer/analytic_volumes_test.cpp
     renderer/camera_test.cpp
+    renderer/camera_framing_test.cpp
     renderer/transfer_function_test.cpp
     renderer/image_metrics_test.cpp
     renderer/gradient_test.cpp
     renderer/boundary_mask_test.cpp
     renderer/feature_volumes_test.cpp
-    renderer/brick_grid_test.cpp
+    renderer/brick_grid_test.cpp renderer/chunk_sampler_test.cpp
     renderer/phantom_test.cpp
     renderer/focal_shape_test.cpp
     LIBS focal_renderer)
 focal_add_gtest(render_tests unit 300 renderer/compositing_test.cpp renderer/ray_lattice_test.cpp renderer/modes_test.cpp renderer/cpu_renderer_test.cpp renderer/skipping_test.cpp LIBS focal_renderer)
 focal_add_gtest(golden_tests unit 300 renderer/golden_test.cpp LIBS focal_io focal_renderer)
 target_compile_definitions(golden_tests PRIVATE FOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+focal_add_gtest(paper_figure_tests unit 300 renderer/paper_figures_test.cpp renderer/focal_objects_test.cpp LIBS focal_cli)
+target_compile_definitions(paper_figure_tests PRIVATE FOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_subdirectory(io)
 if(FOCAL_BUILD_BENCH)
     add_subdirectory(bench)
 endif()
 focal_add_gtest(data_tests data 300 data/real_data_load_test.cpp data/features_data_test.cpp LIBS focal_io)
-focal_add_gtest(app_tests unit 120 app/slice_mapping_test.cpp app/orbit_controller_test.cpp app/undo_script_test.cpp app/app_state_test.cpp app/focal_overlay_test.cpp LIBS focal_app_core)
+focal_add_gtest(app_tests unit 120 app/slice_mapping_test.cpp app/orbit_controller_test.cpp app/undo_script_test.cpp app/app_state_test.cpp app/focal_overlay_test.cpp app/session_test.cpp app/tf_edit_test.cpp app/settings_store_test.cpp app/focal_handles_test.cpp LIBS focal_app_core focal_cli)
 focal_add_gtest(compare_tests unit 120 app/compare_command_test.cpp LIBS focal_cli)
 focal_add_gtest(bench_tests unit 120 app/bench_convergence_test.cpp LIBS focal_cli)
 focal_add_gtest(stress_tests stress 600 app/stress_test.cpp LIBS focal_cli)
@@ -59,4 +62,12 @@ if(FOCAL_BUILD_GUI)  # scripted workbench runs in a real window under xvfb-run (
     add_test(NAME gui_script COMMAND gui_tests)
     # RUN_SERIAL: the render thread runs at nice 10 and starves when other tests load the CPU.
     set_tests_properties(gui_script PROPERTIES LABELS gui TIMEOUT 300 RESOURCE_LOCK xvfb RUN_SERIAL TRUE)
+    add_executable(gui_session_tests app/gui_session_test.cpp)
+    target_link_libraries(gui_session_tests PRIVATE focal_test_util focal_io GTest::gtest_main PkgConfig::STB focal_warnings)
+    target_compile_definitions(gui_session_tests PRIVATE FOCAL_BINARY="$<TARGET_FILE:focal>" FOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    add_dependencies(gui_session_tests focal)
+    add_test(NAME gui_session COMMAND gui_session_tests)
+    set_tests_properties(gui_session PROPERTIES LABELS gui TIMEOUT 400 RESOURCE_LOCK xvfb RUN_SERIAL TRUE)
 endif()
+focal_add_gtest(recast_tests unit 300 renderer/incremental_recast_test.cpp renderer/focal_outline_test.cpp LIBS focal_renderer)
+focal_add_gtest(change_set_tests unit 300 app/change_set_test.cpp LIBS focal_app_core)

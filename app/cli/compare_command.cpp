@@ -16,6 +16,7 @@
 
 #include "app/cli/cli_common.h"
 #include "app/cli/commands.h"
+#include "app/cli/compare.h"
 #include "app/cli/preset_scene.h"
 #include "io/image_io.h"
 #include "io/preset_io.h"
@@ -74,8 +75,7 @@ struct Rendered {
     FrameStats stats;
 };
 
-// One preset on the volume, as `focal render` does it: features and bricks as the settings need,
-// camera and shape resolved relative to the volume centre, median of `repeat` render() calls.
+// One preset on the volume through renderPresetImage (app/cli/compare.h), as `focal render`.
 Rendered renderPreset(const std::string& path, const std::vector<std::string>& overrides,
                       const VolumePtr& volume, const Volume* labels, int width, int height,
                       int repeat) {
@@ -85,22 +85,14 @@ Rendered renderPreset(const std::string& path, const std::vector<std::string>& o
     }
     Rendered r;
     r.preset = loaded.preset;
-    io::Preset& p = r.preset;
-    RenderSettings& s = p.settings;
-    for (const std::string& w : s.validate()) {
+    for (const std::string& w : r.preset.settings.validate()) {
         std::fprintf(stderr, "focal: warning: %s (%s)\n", w.c_str(), path.c_str());
     }
-    const PresetScene scene(p, volume, labels, width, height, terminalProgress());
-    const RenderInputs& in = scene.inputs();
-    CpuRenderer renderer;
-    r.image = Image(width, height);
-    std::vector<double> ms;
-    for (int i = 0; i < std::max(1, repeat); ++i) {
-        renderer.render(in, s, r.image, r.stats);
-        ms.push_back(r.stats.frameMs);
-    }
-    std::sort(ms.begin(), ms.end());
-    r.medianMs = ms[ms.size() / 2];
+    RenderedPreset rendered =
+        renderPresetImage(r.preset, volume, labels, width, height, repeat, terminalProgress());
+    r.image = std::move(rendered.image);
+    r.medianMs = rendered.medianMs;
+    r.stats = rendered.stats;
     return r;
 }
 
@@ -167,9 +159,10 @@ int runCompare(const CompareOptions& o) {
     const Rendered b =
         renderPreset(o.presetB, o.setB, volume, labels.get(), width, height, o.repeat);
 
-    const ImageMetrics m = compareImages(a.image, b.image);
-    const Image signedDiff = signedDifference(a.image, b.image);
-    const Image visual = differenceVisual(a.image, b.image, o.gain);
+    const Comparison cmp = compareRenders(a.image, b.image, o.gain);
+    const ImageMetrics& m = cmp.metrics;
+    const Image& signedDiff = cmp.signedDiff;
+    const Image& visual = cmp.visual;
     io::writePng(dir / "a.png", a.image, a.preset.image.background);
     io::writePng(dir / "b.png", b.image, b.preset.image.background);
     io::writePfm(dir / "a.pfm", a.image);

@@ -24,7 +24,7 @@ PresetScene::PresetScene(const io::Preset& preset, const VolumePtr& volume, cons
     const auto tFeat = std::chrono::steady_clock::now();
     const FeatureRequest req = requiredFeatures(s);
     if (req.mask || req.gradient || s.debug == DebugView::GradientMagnitude || s.skip.bricks) {
-        m_features = FeatureVolumes::build(volume, FeatureSettings{}, req, progress);
+        m_features = FeatureVolumes::build(volume, preset.features, req, progress);
     }
     m_featuresMs = msSince(tFeat);
     const auto tBricks = std::chrono::steady_clock::now();
@@ -32,9 +32,7 @@ PresetScene::PresetScene(const io::Preset& preset, const VolumePtr& volume, cons
         m_bricks = BrickGrid::build(*volume, m_features.get(), s.skip.brickSize);
     }
     m_bricksMs = msSince(tBricks);
-    if (preset.focalShape) {
-        m_shape = io::resolveFocalShape(*preset.focalShape, *volume);
-    }
+    m_shape = io::resolveFocalShape(preset, *volume);
     m_inputs.volume = volume.get();
     m_inputs.camera = &m_camera;
     m_inputs.features = m_features.get();

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <glm/gtc/quaternion.hpp>
 
 namespace focal::app {
 
@@ -70,6 +71,49 @@ void moveFocalOnScreen(AppState& state, double dxPx, double dyPx, double viewpor
     const double mmPerPx = heightMm / viewportHeightPx;
     pose.centreMm += (dxPx * mmPerPx) * cam.right() - (dyPx * mmPerPx) * cam.up();
     state.edit.scene.focal.setPose(pose);
+    ++state.sceneVersion;
+}
+
+std::array<dvec3, 6> focalHandlePoints(const FocalShape& shape) {
+    const Pose& pose = shape.pose();
+    dvec3 half = 0.5 * pose.sizeMm;
+    if (shape.kind() == ShapeKind::Sphere) {
+        half = dvec3(half.x);
+    }
+    const dmat3 rot = glm::mat3_cast(pose.rotation);
+    std::array<dvec3, 6> out;
+    for (int a = 0; a < 3; ++a) {
+        out[std::size_t(2 * a)] = pose.centreMm + half[a] * rot[a];
+        out[std::size_t(2 * a + 1)] = pose.centreMm - half[a] * rot[a];
+    }
+    return out;
+}
+
+void resizeFocalWithHandle(AppState& state, int handle, double dxPx, double dyPx,
+                           const Camera& camera, int widthPx, int heightPx) {
+    if (handle < 0 || handle > 5) {
+        return;
+    }
+    FocalShape& shape = state.edit.scene.focal;
+    const std::array<dvec3, 6> points = focalHandlePoints(shape);
+    const ProjectedPoint c = project(camera, shape.pose().centreMm, widthPx, heightPx);
+    const ProjectedPoint h = project(camera, points[std::size_t(handle)], widthPx, heightPx);
+    const dvec2 axisPx = h.pixel - c.pixel;
+    const double lenPx = glm::length(axisPx);
+    if (!c.inFront || !h.inFront || !(lenPx > 1.0)) {
+        return;  // the axis points at the viewer: no screen direction to drag along
+    }
+    Pose pose = shape.pose();
+    const int axis = handle / 2;
+    const double halfMm = glm::length(points[std::size_t(handle)] - pose.centreMm);
+    const double alongPx = glm::dot(dvec2(dxPx, dyPx), axisPx / lenPx);
+    const double newHalf = std::max(0.25, halfMm + alongPx * halfMm / lenPx);
+    if (shape.kind() == ShapeKind::Sphere) {
+        pose.sizeMm = dvec3(2.0 * newHalf);
+    } else {
+        pose.sizeMm[axis] = 2.0 * newHalf;
+    }
+    shape.setPose(pose);
     ++state.sceneVersion;
 }
 

@@ -5,6 +5,7 @@
 
 #include <array>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "app/core/orbit_controller.h"
@@ -40,7 +41,11 @@ struct UiFlags {
     bool showHelp = false;
     bool showStats = true;
     bool showDemo = false;
-    bool overlays = true;  // box, focal outline, cursor, triad and text over the 3D view
+    bool overlays = true;      // box, focal outline, cursor, triad and text over the 3D view
+    int focalHandleDrag = -1;  // 3D view: the resize handle being dragged (focalHandlePoints)
+    // Screen rectangles (x, y, w, h in points) of named widgets drawn this frame, written to a
+    // screenshot's layout file so that real-input tests know where to click.
+    std::vector<std::pair<std::string, std::array<double, 4>>> widgetRects;
 };
 
 struct AppState {
@@ -70,6 +75,14 @@ void placeFocalAtCursor(AppState& state);
 // Moves the focal shape parallel to the screen so that its centre's projection moves by
 // (dxPx, dyPx) in a viewport of height viewportHeightPx (issue 6 item 2).
 void moveFocalOnScreen(AppState& state, double dxPx, double dyPx, double viewportHeightPx);
+// The six resize handles of the focal shape: centre +- half extent along each local axis (world
+// mm), in the order +x, -x, +y, -y, +z, -z. A sphere uses its radius on all three axes.
+std::array<dvec3, 6> focalHandlePoints(const FocalShape& shape);
+// Dragging handle `handle` by (dxPx, dyPx) on a widthPx x heightPx view of `camera`: the extent
+// along the handle's axis grows by the drag's component along the axis' screen direction, in mm
+// at the handle (both sides move: the centre stays). A sphere grows uniformly. Size >= 0.5 mm.
+void resizeFocalWithHandle(AppState& state, int handle, double dxPx, double dyPx,
+                           const Camera& camera, int widthPx, int heightPx);
 // Moves the 3D cursor and the other views' slices to it (the slice navigator's cross cursor).
 void setCursor(AppState& state, const dvec3& worldMm);
 void addMessage(AppState& state, std::string message);

@@ -68,6 +68,20 @@ Camera OrbitPose::toCamera() const {
     return camera;
 }
 
+OrbitPose orbitPoseFromCamera(const Camera& camera) {
+    OrbitPose pose;
+    pose.targetMm = camera.targetMm;
+    pose.distanceMm = std::max(camera.distanceMm(), 1e-3);
+    const dvec3 fromTarget = -camera.viewDirection();
+    pose.pitchRad =
+        std::clamp(std::asin(std::clamp(fromTarget.z, -1.0, 1.0)), -kMaxPitch, kMaxPitch);
+    pose.yawRad = std::atan2(fromTarget.x, -fromTarget.y);
+    pose.orthographic = camera.projection == Projection::Orthographic;
+    pose.fovYRad = pose.orthographic ? 2.0 * std::atan(0.5 * camera.orthoHeightMm / pose.distanceMm)
+                                     : camera.fovYDeg * kPi / 180.0;
+    return pose;
+}
+
 void OrbitController::orbit(double dxPx, double dyPx) {
     m_pose.yawRad -= dxPx * m_limits.radiansPerPixel;
     m_pose.yawRad = std::remainder(m_pose.yawRad, 2.0 * kPi);

@@ -29,6 +29,10 @@ struct OrbitPose {
     bool operator==(const OrbitPose&) const = default;
 };
 
+// The orbit pose closest to `camera` (loading a preset): same target, distance, view direction,
+// projection and visible height; the turntable keeps up = +z, so a camera roll is dropped.
+OrbitPose orbitPoseFromCamera(const Camera& camera);
+
 struct OrbitLimits {
     double radiansPerPixel = 0.01;
     double zoomPerWheelStep = 0.9;  // distance factor per wheel notch towards the target

@@ -1,6 +1,6 @@
-// RenderService implementation (issue 6 item 1). One worker thread; features and bricks are
-// rebuilt only when the volume or the FeatureSettings/request/brick size change. A coarse level
-// renders the same camera at w/f x h/f (pixel centres scale with the image, METHOD §1).
+// RenderService (issue 6 item 1, issue 5 item 6): one worker thread; features and bricks rebuilt
+// only when volume, FeatureSettings, request or brick size change; coarse levels use w/f x h/f
+// (METHOD §1); a focal-only change recasts the footprints into the kept float image.
 #include "app/core/render_service.h"
 
 #include <sys/resource.h>
@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cstdio>
 
+#include "app/core/change_set.h"
 #include "renderer/cpu_renderer.h"
 #include "renderer/image.h"
 #include "renderer/renderer.h"
@@ -33,7 +34,11 @@ std::vector<int> progressiveLevels(int width, int height) {
     return levels;
 }
 
-RenderService::RenderService() : m_thread([this] { loop(); }) {}
+// The worker starts in the body, and m_thread is the last member: loop() reads the mutex,
+// condition variable and flags, and starting it in the initialiser list raced their construction.
+RenderService::RenderService() {
+    m_thread = std::thread([this] { loop(); });
+}
 
 RenderService::~RenderService() {
     {
@@ -84,6 +89,9 @@ void RenderService::loop() {
     int cachedBrickSize = -1;
     std::shared_ptr<const FeatureVolumes> features;
     BrickGrid bricks;
+    // The last full-quality image and the request it shows exactly (none after a failure).
+    std::optional<RenderRequest> lastFull;
+    Image lastImage;
 
     for (;;) {
         RenderRequest req;
@@ -141,6 +149,36 @@ void RenderService::loop() {
             inputs.contextTf = &req.scene.contextTf;
             inputs.focalTf = &req.scene.focalTf;
             inputs.focalShape = &req.scene.focal;
+            const ChangeSet change = lastFull ? diffRequests(*lastFull, req) : ChangeSet{};
+            if (change.kind != ChangeKind::Everything) {
+                // Same camera, context and size: only the footprints of the old and new shape
+                // can differ (recastFocal equals a full render bit for bit).
+                RenderedFrame frame;
+                lastFull.reset();  // lastImage is stale until the recast completes
+                if (change.kind == ChangeKind::FocalOnly) {
+                    {
+                        std::lock_guard<std::mutex> lock(m_mutex);
+                        m_status = "rendering focal";
+                    }
+                    renderer.recastFocal(inputs, req.scene.settings,
+                                         change.oldShape ? &*change.oldShape : nullptr, lastImage,
+                                         frame.stats);
+                }
+                frame.rgba = lastImage.toRgba8(req.background);
+                frame.width = lastImage.width();
+                frame.height = lastImage.height();
+                frame.downscale = 1;
+                frame.serial = serial;
+                frame.featureMs = featureMs;
+                frame.incremental = true;
+                lastFull = req;
+                std::lock_guard<std::mutex> lock(m_mutex);
+                m_done = std::move(frame);
+                m_status.clear();
+                m_busy = m_pending.has_value();
+                continue;
+            }
+            lastFull.reset();
             for (int level : progressiveLevels(req.width, req.height)) {
                 if (m_newRequest || m_stop) {
                     break;  // a newer request supersedes this one
@@ -160,10 +198,15 @@ void RenderService::loop() {
                 frame.serial = serial;
                 frame.featureMs = featureMs;
                 featureMs = 0.0;
+                if (level == 1) {
+                    lastImage = std::move(image);
+                    lastFull = req;
+                }
                 std::lock_guard<std::mutex> lock(m_mutex);
                 m_done = std::move(frame);
             }
         } catch (const std::exception& e) {
+            lastFull.reset();
             std::lock_guard<std::mutex> lock(m_mutex);
             m_error = e.what();
         }

@@ -1,6 +1,6 @@
-// RenderService: renders the 3D view off the UI thread with the CPU renderer, progressively
-// (a coarse image at 1/4 resolution first, then 1/2, then full when no newer request arrived),
-// and builds the feature volumes and brick grid the settings need, cached per volume + settings.
+// RenderService: renders the 3D view off the UI thread, progressively (1/4, 1/2, full), with the
+// features and bricks the settings need (cached); a focal-only change recasts only the focal pixels
+// of the kept full-quality image (METHOD §7, change_set.h). Issue 6 item 1, issue 5 item 6.
 #pragma once
 
 #include <atomic>
@@ -50,6 +50,9 @@ struct RenderedFrame {
     std::uint64_t serial = 0;
     FrameStats stats;
     double featureMs = 0.0;  // features + bricks built for this frame (0 when cached)
+    // Made from the previous full-quality image: its focal pixels recast (a focal-only change,
+    // stats count only those rays) or re-composited over a new background (no pixel changed).
+    bool incremental = false;
 };
 
 class RenderService {
@@ -73,7 +76,6 @@ public:
 private:
     void loop();
 
-    std::thread m_thread;
     mutable std::mutex m_mutex;
     std::condition_variable m_wake;
     std::optional<RenderRequest> m_pending;
@@ -84,6 +86,8 @@ private:
     std::atomic<bool> m_busy{false};
     std::atomic<bool> m_stop{false};
     std::atomic<bool> m_newRequest{false};
+    // Last: members are built in declaration order, and the worker reads all of the above.
+    std::thread m_thread;
 };
 
 // Lowers the calling thread's scheduling priority (nice 10) so background work yields to the UI.

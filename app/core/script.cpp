@@ -29,6 +29,16 @@ const char* toString(ScriptOp op) {
             return "screenshot";
         case ScriptOp::Frames:
             return "frames";
+        case ScriptOp::ExportView:
+            return "export";
+        case ScriptOp::Turntable:
+            return "turntable";
+        case ScriptOp::LoadPreset:
+            return "load-preset";
+        case ScriptOp::Compare:
+            return "compare";
+        case ScriptOp::WaitFor:
+            return "wait-for";
     }
     return "frames";
 }
@@ -161,10 +171,36 @@ std::vector<ScriptStep> parseScript(std::string_view text, const std::string& na
             if (step.count < 0) {
                 p.fail("frames N needs N >= 0");
             }
+        } else if (cmd == "compare") {
+            p.expectWords(3, "compare B.json OUT_PREFIX");
+            step.op = ScriptOp::Compare;
+            step.text = p.words[1];
+            step.key = p.words[2];
+        } else if (cmd == "wait-for") {
+            if (rest.empty()) {
+                p.fail("expected `wait-for FILE`");
+            }
+            step.op = ScriptOp::WaitFor;
+            step.text = rest;
+        } else if (cmd == "export" || cmd == "load-preset") {
+            if (rest.empty()) {
+                p.fail("expected `" + cmd + (cmd == "export" ? " PNG`" : " FILE`"));
+            }
+            step.op = cmd == "export" ? ScriptOp::ExportView : ScriptOp::LoadPreset;
+            step.text = rest;
+        } else if (cmd == "turntable") {
+            p.expectWords(3, "turntable N DIR");
+            step.op = ScriptOp::Turntable;
+            step.count = p.integer(1);
+            step.text = p.words[2];
+            if (step.count < 1 || step.count > 3600) {
+                p.fail("turntable N needs 1 <= N <= 3600");
+            }
         } else {
             p.fail("unknown step `" + cmd +
                    "` (load, set, slice, click-slice, place-focal-at-cursor, move-focal, "
-                   "context-off, screenshot, frames)");
+                   "context-off, screenshot, frames, export, turntable, load-preset, compare, "
+                   "wait-for)");
         }
         steps.push_back(std::move(step));
     }

@@ -1,6 +1,7 @@
 // Workbench scripts (`focal --script FILE`, issue 6 tests): one step per line, '#' comments.
 // Steps: load PATH | set KEY VALUE | slice VIEW K | click-slice VIEW U V | place-focal-at-cursor |
-// move-focal DX DY | context-off | screenshot PNG | frames N. U, V in [0,1] of the view's image.
+// move-focal DX DY | context-off | screenshot PNG | frames N | export PNG | turntable N DIR |
+// load-preset FILE | compare B.json OUT_PREFIX | wait-for FILE. U, V in [0,1] of the view's image.
 #pragma once
 
 #include <stdexcept>
@@ -22,6 +23,11 @@ enum class ScriptOp {
     ContextOff,          //
     Screenshot,          // text = PNG path
     Frames,              // count = N frames to let pass (progressive refinement, animation)
+    ExportView,          // text = PNG: the 3D view's image + its session sidecar
+    Turntable,           // count = N frames, text = folder: one full turn as PNGs
+    LoadPreset,          // text = preset or session JSON
+    Compare,  // text = B preset, key = prefix: A/B view, PREFIX-{a,b}.session.json, metrics
+    WaitFor,  // text = a file; frames run (input is processed) until it exists (real-input tests)
 };
 const char* toString(ScriptOp op);
 

@@ -5,12 +5,16 @@
 
 #include <imgui.h>
 
+#include "renderer/math.h"
+
 namespace focal::app {
 
 // Colours of things drawn over the views (ABGR via IM_COL32).
 inline constexpr ImU32 kCursorColour = IM_COL32(255, 220, 0, 255);
 inline constexpr ImU32 kLabelColour = IM_COL32(120, 200, 255, 255);
 inline constexpr ImU32 kFocalColour = IM_COL32(255, 80, 200, 255);
+// Linear RGB behind the 3D view's premultiplied image (also the sidecar's image.background).
+inline const vec3 kViewBackground{0.03f, 0.03f, 0.05f};
 
 // Tooltip for the last item when hovered: `text` should name the unit and the METHOD section.
 void itemTooltip(const char* text);

@@ -3,11 +3,13 @@
 // 4). METHOD sections are named in each control's tooltip.
 #pragma once
 
+#include <filesystem>
 #include <string>
 #include <vector>
 
 #include "app/core/app_state.h"
 #include "app/core/load_task.h"
+#include "app/gui/tf_editor.h"
 #include "io/volume_loader.h"
 
 namespace focal::app {
@@ -40,6 +42,48 @@ bool drawContextPanel(AppState& state);
 bool drawFocalPanel(AppState& state);
 // Sampling, skipping, reference mode, debug views (METHOD §1, §4, §7).
 bool drawRenderingPanel(AppState& state);
+// Gradient operator, sigma, tau, hysteresis, contour source (METHOD §2).
+bool drawFeaturesPanel(AppState& state);
+
+// Transfer function editors for the context and the focal region (issue 6 item 5).
+struct TfPanelState {
+    TfEditorState context;
+    TfEditorState focal;
+    int tab = 0;  // 0 context, 1 focal
+};
+bool drawTfPanel(AppState& state, TfPanelState& ui);
+
+// Presets and sessions (issue 6 item 4): presets/*.json listed at run time, paper figures first,
+// and load/save of whole sessions. The workbench fills presetDirs and viewport*.
+struct PresetsPanelState {
+    std::vector<std::filesystem::path> presetDirs;
+    std::vector<std::filesystem::path> presets;  // listed from presetDirs
+    double listedAtS = -1e9;                     // relisted every few seconds
+    char sessionPath[512] = "focal-session.json";
+    std::string message;
+    bool messageIsError = false;
+    int viewportW = 512;
+    int viewportH = 512;
+};
+// Returns true when the scene or camera changed (a preset or session was loaded).
+bool drawPresetsPanel(AppState& state, PresetsPanelState& ui, double nowS);
+// Loads `path` into the state; "" or the error. Shared by the panel and `load-preset`.
+std::string loadPresetFile(AppState& state, const std::filesystem::path& path, double aspect,
+                           std::string& warnings);
+
+// A/B comparison controls (issue 6 item 6); the workbench renders and shows the images.
+struct AbPanelState {
+    bool open = false;
+    bool haveB = false;
+    RenderScene b;  // setting B; A is the current scene; one camera
+    std::string bName;
+    int mode = 0;  // 0 side by side, 1 split screen
+    float split = 0.5f;
+    float gain = 10.0f;
+    bool requested = false;  // set by the panel: render the comparison now
+};
+void drawAbPanel(AppState& state, AbPanelState& ui);
+
 // Keyboard shortcuts and mouse gestures.
 void drawHelpWindow(AppState& state);
 

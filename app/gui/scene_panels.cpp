@@ -66,6 +66,10 @@ bool drawContextPanel(AppState& state) {
         c.mode = off ? ContextMode::Off : ContextMode::Boundary;
         changed = true;
     }
+    const ImVec2 lo = ImGui::GetItemRectMin();
+    const ImVec2 hi = ImGui::GetItemRectMax();
+    state.ui.widgetRects.push_back(
+        {"context-off", {double(lo.x), double(lo.y), double(hi.x - lo.x), double(hi.y - lo.y)}});
     itemTooltip(
         "Paper Fig. 6: only rays that meet the focal shape are cast (METHOD §5 `off`, §7).");
     changed |= enumCombo("mode", c.mode,
@@ -80,6 +84,7 @@ bool drawContextPanel(AppState& state) {
         "the mode's default (METHOD §6).");
     if (c.front == FrontTreatment::Ghost) {
         changed |= ImGui::SliderFloat("ghost gamma", &c.ghostFactor, 0.0f, 1.0f, "%.2f");
+        itemTooltip("Opacity factor gamma of the ghosted front context, [0, 1] (METHOD §6).");
     }
     switch (c.mode) {
         case ContextMode::Boundary:
@@ -104,6 +109,7 @@ bool drawContextPanel(AppState& state) {
             changed |= ImGui::DragFloat("iso HU", &c.iso.valueHu, 2.0f, -1100.0f, 3000.0f, "%.0f");
             itemTooltip("First-hit isosurface value, HU (METHOD §5 iso).");
             changed |= ImGui::SliderFloat("iso opacity", &c.iso.opacity, 0.0f, 1.0f, "%.2f");
+            itemTooltip("Opacity of each iso crossing, [0, 1]; < 1 shows later ones (METHOD §5).");
             break;
         case ContextMode::Dvr:
         case ContextMode::Off:
@@ -175,8 +181,10 @@ bool drawFocalPanel(AppState& state) {
     if (f.mode == FocalMode::Iso) {
         changed |=
             ImGui::DragFloat("focal iso HU", &f.iso.valueHu, 2.0f, -1100.0f, 3000.0f, "%.0f");
+        itemTooltip("Isosurface value inside the focal region, HU (METHOD §6 iso).");
     }
     changed |= ImGui::Checkbox("shading##focal", &f.shading);
+    itemTooltip("Blinn-Phong headlight inside the focal region (METHOD §4).");
     changed |= ImGui::SliderFloat("outline px", &f.outlineWidthPx, 0.0f, 4.0f, "%.1f");
     itemTooltip("Thin outline of the focal border in the image, pixels (0 = off, issue 5 item 4).");
     changed |= tfPresetButtons("focal", scene.focalTf);

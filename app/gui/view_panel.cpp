@@ -3,6 +3,9 @@
 // METHOD §1: rays through pixel centres from this camera.
 #include <imgui.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include "app/gui/imgui_helpers.h"
 #include "app/gui/panels.h"
 
@@ -45,6 +48,20 @@ bool drawViewPanel(AppState& state) {
         changed = true;
     }
     itemTooltip("Frame the whole volume from the anterior side. R");
+    ImGui::SameLine();
+    if (ImGui::Button("Frame focal region") && state.hasVolume()) {
+        // Aim at the focal centre; the distance fits its bounding sphere (view direction kept).
+        const FocalShape& shape = state.edit.scene.focal;
+        const dvec3 size = shape.pose().sizeMm;
+        const double radiusMm =
+            shape.kind() == ShapeKind::Sphere
+                ? 0.5 * size.x
+                : 0.5 * std::sqrt(size.x * size.x + size.y * size.y + size.z * size.z);
+        pose.targetMm = shape.pose().centreMm;
+        pose.distanceMm = std::max(1.0, 1.1 * radiusMm / std::sin(0.5 * pose.fovYRad));
+        changed = true;
+    }
+    itemTooltip("Centre the view on the focal region and fit it (view direction kept), mm.");
     ImGui::Text("distance %.0f mm", pose.distanceMm);
     return changed;
 }
@@ -71,6 +88,12 @@ void drawHelpWindow(AppState& state) {
             {"3D: left drag", "orbit"},
             {"3D: right / middle drag", "pan"},
             {"3D: wheel", "zoom"},
+            {"3D: Shift+left drag", "move the focal region parallel to the screen"},
+            {"3D: Shift+wheel", "resize the focal region (x1.1 per notch)"},
+            {"3D: drag a magenta square", "resize the focal region along that axis"},
+            {"Ctrl+E", "export the 3D view: PNG + session JSON for `focal render`"},
+            {"TF: double-click / right-click", "add / remove a control point"},
+            {"TF: right drag or Ctrl+drag", "shift (x) and widen (y) the whole TF"},
         };
         if (ImGui::BeginTable("##keys", 2, ImGuiTableFlags_RowBg)) {
             for (const auto& row : rows) {

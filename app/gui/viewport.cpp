@@ -137,7 +137,36 @@ bool drawViewport3D(AppState& state, const ScreenRect& rect, const ViewportImage
     const ImGuiIO& io = ImGui::GetIO();
     const bool inside = io.MousePos.x >= lo.x && io.MousePos.y >= lo.y && io.MousePos.x < hi.x &&
                         io.MousePos.y < hi.y;
-    if (inside && !io.WantCaptureMouse) {
+    const Camera viewCamera = state.orbit.pose().toCamera();
+    const bool handlesShown =
+        state.hasVolume() && state.ui.overlays && state.edit.scene.settings.focal.enabled;
+    if (!ImGui::IsMouseDown(ImGuiMouseButton_Left)) {
+        state.ui.focalHandleDrag = -1;
+    }
+    if (inside && !io.WantCaptureMouse && handlesShown && !io.KeyShift &&
+        ImGui::IsMouseClicked(ImGuiMouseButton_Left)) {
+        // A click on a handle square starts a resize along its axis (issue 6 item 2).
+        const auto handles = focalHandlePoints(state.edit.scene.focal);
+        double best = 7.0 * 7.0;
+        for (int i = 0; i < 6; ++i) {
+            const ProjectedPoint p =
+                project(viewCamera, handles[std::size_t(i)], int(rect.w), int(rect.h));
+            const dvec2 d = dvec2(rect.x, rect.y) + p.pixel - dvec2(io.MousePos.x, io.MousePos.y);
+            if (p.inFront && glm::dot(d, d) < best) {
+                best = glm::dot(d, d);
+                state.ui.focalHandleDrag = i;
+            }
+        }
+    }
+    if (state.ui.focalHandleDrag >= 0) {
+        const double dx = double(io.MouseDelta.x);
+        const double dy = double(io.MouseDelta.y);
+        if (dx != 0.0 || dy != 0.0) {
+            resizeFocalWithHandle(state, state.ui.focalHandleDrag, dx, dy, viewCamera, int(rect.w),
+                                  int(rect.h));
+            changed = true;
+        }
+    } else if (inside && !io.WantCaptureMouse) {
         const double dx = double(io.MouseDelta.x);
         const double dy = double(io.MouseDelta.y);
         if (ImGui::IsMouseDown(ImGuiMouseButton_Left) && io.KeyShift && (dx != 0.0 || dy != 0.0)) {
@@ -205,6 +234,17 @@ bool drawViewport3D(AppState& state, const ScreenRect& rect, const ViewportImage
         }
         if (state.edit.scene.settings.focal.enabled) {
             drawFocalOutline(draw, state.edit.scene.focal, camera, rect);
+            const auto handles = focalHandlePoints(state.edit.scene.focal);
+            for (int i = 0; i < 6; ++i) {
+                const ProjectedPoint p = project(camera, handles[std::size_t(i)], w, h);
+                if (!p.inFront) {
+                    continue;
+                }
+                const ImVec2 c = toIm(dvec2(rect.x, rect.y) + p.pixel);
+                const float r = i == state.ui.focalHandleDrag ? 5.0f : 3.5f;
+                draw->AddRectFilled(ImVec2(c.x - r, c.y - r), ImVec2(c.x + r, c.y + r),
+                                    kFocalColour);
+            }
         }
         // The 3D cursor.
         const ProjectedPoint pc = project(camera, state.edit.cursorWorldMm, w, h);

@@ -1,7 +1,6 @@
-// The workbench main loop (issue 6): GLFW window + GL 3.3 core + ImGui 1.86, the fixed Slicer-like
-// layout (panels left, 3D view and three slice views four-up, status bar), shortcuts, file drops,
-// background loading, and the script runner. One script step per frame; a screenshot waits 2
-// frames.
+// The workbench main loop (issue 6): GLFW + GL 3.3 core + ImGui 1.86, the fixed four-up layout,
+// shortcuts, drops, background loading, exports (view PNG + sidecar, turntable), A/B, settings
+// file, script runner. One script step per frame; a screenshot waits 2 frames. METHOD: none.
 #include "app/workbench.h"
 
 #include <backends/imgui_impl_glfw.h>
@@ -10,18 +9,26 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
+#include <future>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "app/cli/compare.h"
 #include "app/core/app_state.h"
 #include "app/core/load_task.h"
 #include "app/core/render_service.h"
 #include "app/core/script.h"
+#include "app/core/session.h"
 #include "app/core/settings_keys.h"
+#include "app/core/settings_store.h"
 #include "app/core/undo_history.h"
+#include "app/core/window_presets.h"
 #include "app/gui/gl.h"
 #include "app/gui/gl_texture.h"
 #include "app/gui/imgui_helpers.h"
@@ -29,6 +36,8 @@
 #include "app/gui/screenshot.h"
 #include "app/gui/slice_view.h"
 #include "app/gui/viewport.h"
+#include "io/image_io.h"
+#include "io/preset_io.h"
 #include "io/volume_loader.h"
 
 namespace focal::app {
@@ -36,6 +45,19 @@ namespace focal::app {
 namespace {
 
 // [SECTION] state of one workbench run
+
+// One A/B comparison, rendered off the UI thread through `focal compare`'s code.
+struct AbResult {
+    io::Preset a;
+    io::Preset b;
+    std::vector<std::uint8_t> rgbaA, rgbaB, rgbaDiff;
+    int width = 0;
+    int height = 0;
+    ImageMetrics metrics;
+    double msA = 0.0;
+    double msB = 0.0;
+    std::string error;
+};
 
 struct Workbench {
     WorkbenchOptions options;
@@ -78,8 +100,55 @@ struct Workbench {
     int framesAfterStart = 0;
     int screenshotCounter = 0;
     std::vector<double> frameMs;  // UI frame times after the startup load (non-interactive runs)
+    std::vector<double> busyFrameMs;  // the subset while the 3D view was rendering
     double lastFrameTime = 0.0;
+
+    // Panels added for issue 6 items 4-6.
+    TfPanelState tfUi;
+    PresetsPanelState presetsUi;
+    AbPanelState abUi;
+    std::map<std::string, bool> panelsOpen;  // collapsing header -> open (remembered)
+
+    // The newest full-quality 3D image (what exports write) and its request.
+    std::vector<std::uint8_t> fullRgba;
+    int fullW = 0;
+    int fullH = 0;
+    std::uint64_t fullSerial = 0;
+    std::string pendingExport;  // a view PNG waiting for the settled full-quality image
+    int turntableFrames = 0;    // > 0: a turntable export is running
+    int turntableIndex = 0;
+    std::string turntableDir;
+    double turntableStartYaw = 0.0;
+
+    // A/B comparison job and its textures.
+    std::future<AbResult> abJob;
+    AbResult ab;
+    GlTexture abTexA{true}, abTexB{true}, abTexDiff{true};
+    std::uint64_t abSceneVersion = ~std::uint64_t(0);
+    OrbitPose abPose;
+    std::string abScriptPrefix;  // a `compare` step waits for the result and writes sessions
+    bool abScriptWaiting = false;
+
+    // Latency of a scripted focal move: to the first updated picture and to full quality.
+    bool latencyArmed = false;
+    bool latencyWaiting = false;
+    double latencyT0 = 0.0;
+    std::uint64_t latencySerial = 0;
+    double latencyFirstMs = -1.0;
+    int latencyFirstLevel = 0;
+    std::vector<double> latencyFirst, latencyFull;
+
+    // Settings remembered between interactive runs.
+    bool persist = false;
+    std::filesystem::path settingsPath;
+    io::UserSettings settings;
+    bool rescaleStyle = false;
+    double waitForStartS = 0.0;  // `wait-for FILE`: when the wait began
 };
+
+void addMessage(Workbench& wb, const std::string& message) {
+    addMessage(wb.state, message);
+}
 
 void fail(Workbench& wb, int code, const std::string& message) {
     std::fprintf(stderr, "focal: error: %s\n", message.c_str());
@@ -107,6 +176,11 @@ void pollLoad(Workbench& wb) {
     const bool scripted = wb.waitingForLoad || !wb.startupLoadDone;
     if (result->loaded.volume) {
         installVolume(wb.state, std::move(result->loaded));
+        if (wb.persist) {
+            if (const WindowPreset* preset = findWindowPreset(wb.settings.windowPreset)) {
+                wb.state.edit.window = preset->window;  // the last W/L preset the user chose
+            }
+        }
         wb.state.lastError.clear();
         wb.undo.reset(wb.state.edit);
         char line[160];
@@ -135,8 +209,9 @@ void runScriptStep(Workbench& wb) {
         --wb.waitFrames;
         return;
     }
-    if (!wb.pendingShot.empty()) {
-        return;  // the screenshot of the previous step is still being taken
+    if (!wb.pendingShot.empty() || !wb.pendingExport.empty() || wb.turntableFrames > 0 ||
+        wb.abScriptWaiting) {
+        return;  // the screenshot / export / comparison of the previous step is still running
     }
     if (wb.nextStep >= wb.script.size()) {
         return;
@@ -192,6 +267,8 @@ void runScriptStep(Workbench& wb) {
             }
             moveFocalOnScreen(st, step.a, step.b, wb.viewportReport.panel.h);
             wb.editedThisFrame = true;
+            wb.latencyArmed = true;
+            wb.latencyT0 = glfwGetTime();
             break;
         case ScriptOp::ContextOff:
             st.edit.scene.settings.context.mode = ContextMode::Off;
@@ -205,11 +282,68 @@ void runScriptStep(Workbench& wb) {
         case ScriptOp::Frames:
             wb.waitFrames = step.count;
             break;
+        case ScriptOp::ExportView:
+            wb.pendingExport = step.text;
+            break;
+        case ScriptOp::WaitFor: {
+            std::error_code ec;
+            if (!std::filesystem::exists(step.text, ec)) {
+                if (wb.waitForStartS == 0.0) {
+                    wb.waitForStartS = glfwGetTime();
+                } else if (glfwGetTime() - wb.waitForStartS > 120.0) {
+                    fail(wb, 1, where + "waited 120 s for " + step.text);
+                    break;
+                }
+                --wb.nextStep;  // try again next frame; events keep being processed
+                wb.waitFrames = 0;
+                break;
+            }
+            wb.waitForStartS = 0.0;
+            break;
+        }
+        case ScriptOp::Turntable:
+            wb.turntableFrames = step.count;
+            wb.turntableIndex = 0;
+            wb.turntableDir = step.text;
+            wb.turntableStartYaw = st.orbit.pose().yawRad;
+            break;
+        case ScriptOp::LoadPreset: {
+            std::string warnings;
+            const double aspect = wb.viewportReport.panel.h > 0
+                                      ? wb.viewportReport.panel.w / wb.viewportReport.panel.h
+                                      : 1.0;
+            const std::string error = loadPresetFile(st, step.text, aspect, warnings);
+            if (!error.empty()) {
+                fail(wb, 1, where + error);
+            } else if (!warnings.empty()) {
+                std::fprintf(stderr, "focal: warning: %s\n", warnings.c_str());
+            }
+            wb.editedThisFrame = true;
+            break;
+        }
+        case ScriptOp::Compare: {
+            AppState b = st;  // B: the preset applied to a copy; the camera stays A's
+            std::string warnings;
+            const std::string error = loadPresetFile(b, step.text, 1.0, warnings);
+            if (!error.empty()) {
+                fail(wb, 1, where + error);
+                break;
+            }
+            wb.abUi.b = b.edit.scene;
+            wb.abUi.haveB = true;
+            wb.abUi.bName = std::filesystem::path(step.text).filename().string();
+            wb.abUi.open = true;
+            wb.abUi.requested = true;
+            wb.abScriptPrefix = step.key;
+            wb.abScriptWaiting = true;
+            break;
+        }
     }
 }
 
 bool scriptFinished(const Workbench& wb) {
     return wb.nextStep >= wb.script.size() && !wb.waitingForLoad && wb.pendingShot.empty() &&
+           wb.pendingExport.empty() && wb.turntableFrames == 0 && !wb.abScriptWaiting &&
            wb.waitFrames == 0 && !wb.loader.running();
 }
 
@@ -238,8 +372,14 @@ void updateRender(Workbench& wb) {
         r.camera = st.orbit.pose().toCamera();
         r.width = w;
         r.height = h;
-        r.background = vec3(0.03f, 0.03f, 0.05f);
+        r.background = kViewBackground;
         wb.requestedSerial = wb.renderer->request(std::move(r));
+        if (wb.latencyArmed) {
+            wb.latencyArmed = false;
+            wb.latencyWaiting = true;
+            wb.latencySerial = wb.requestedSerial;
+            wb.latencyFirstMs = -1.0;
+        }
         wb.requestedVolume = st.data.volume.get();
         wb.requestedSceneVersion = st.sceneVersion;
         wb.requestedPose = st.orbit.pose();
@@ -251,6 +391,27 @@ void updateRender(Workbench& wb) {
         wb.shownSerial = frame->serial;
         wb.shownDownscale = frame->downscale;
         wb.shownStats = frame->stats;
+        if (wb.latencyWaiting && frame->serial == wb.latencySerial) {
+            const double ms = 1000.0 * (glfwGetTime() - wb.latencyT0);
+            if (wb.latencyFirstMs < 0.0) {
+                wb.latencyFirstMs = ms;
+                wb.latencyFirstLevel = frame->downscale;
+            }
+            if (frame->downscale == 1) {
+                wb.latencyWaiting = false;
+                wb.latencyFirst.push_back(wb.latencyFirstMs);
+                wb.latencyFull.push_back(ms);
+                std::printf(
+                    "focal: focal move: first picture %.1f ms (1/%d), full quality %.1f ms\n",
+                    wb.latencyFirstMs, wb.latencyFirstLevel, ms);
+            }
+        }
+        if (frame->downscale == 1) {
+            wb.fullRgba = std::move(frame->rgba);
+            wb.fullW = frame->width;
+            wb.fullH = frame->height;
+            wb.fullSerial = frame->serial;
+        }
     }
     const std::string status = wb.renderer->status();
     if (!status.empty()) {
@@ -260,6 +421,208 @@ void updateRender(Workbench& wb) {
     } else {
         std::snprintf(wb.viewStatus, sizeof wb.viewStatus, "%.0f ms", wb.shownStats.frameMs);
     }
+}
+
+// [SECTION] exports: the 3D view's image + session sidecar, turntable
+
+// Writes the settled full-quality 3D image and its sidecar; "" or the error.
+std::string writeViewExport(Workbench& wb, const std::filesystem::path& png) {
+    if (wb.fullRgba.empty() || wb.fullSerial != wb.requestedSerial) {
+        return "no full-quality 3D image to export yet";
+    }
+    try {
+        if (png.has_parent_path()) {
+            std::filesystem::create_directories(png.parent_path());
+        }
+        io::writePng(png, io::Rgba8Image{wb.fullW, wb.fullH, wb.fullRgba});
+        io::savePreset(sidecarPath(png),
+                       sessionPreset(wb.state, wb.fullW, wb.fullH, kViewBackground));
+    } catch (const std::exception& e) {
+        return e.what();
+    }
+    return "";
+}
+
+void processExports(Workbench& wb) {
+    if (!renderSettled(wb)) {
+        return;
+    }
+    if (!wb.pendingExport.empty()) {
+        const std::string error = writeViewExport(wb, wb.pendingExport);
+        if (!error.empty()) {
+            fail(wb, 1, error);
+        } else {
+            addMessage(wb, "exported " + wb.pendingExport + " + " +
+                               sidecarPath(wb.pendingExport).filename().string());
+        }
+        wb.pendingExport.clear();
+    }
+    if (wb.turntableFrames > 0) {
+        OrbitPose& pose = wb.state.orbit.pose();
+        const double yaw =
+            turntableYawRad(wb.turntableStartYaw, wb.turntableIndex, wb.turntableFrames);
+        if (pose.yawRad != yaw) {
+            pose.yawRad = yaw;  // rendered next frame; written once settled
+            return;
+        }
+        char name[32];
+        std::snprintf(name, sizeof name, "frame_%04d.png", wb.turntableIndex);
+        const std::string error =
+            writeViewExport(wb, std::filesystem::path(wb.turntableDir) / name);
+        if (!error.empty()) {
+            fail(wb, 1, error);
+            wb.turntableFrames = 0;
+            return;
+        }
+        if (++wb.turntableIndex >= wb.turntableFrames) {
+            addMessage(wb, "turntable: " + std::to_string(wb.turntableFrames) + " frames in " +
+                               wb.turntableDir);
+            wb.turntableFrames = 0;
+            pose.yawRad = wb.turntableStartYaw;
+        }
+    }
+}
+
+// [SECTION] A/B comparison (issue 6 item 6)
+
+void startAb(Workbench& wb) {
+    AppState& st = wb.state;
+    const int vw = std::max(32, int(wb.viewportReport.panel.w));
+    const int vh = std::max(32, int(wb.viewportReport.panel.h));
+    // At most 384 px wide: three images side by side stay readable and quick on 2 cores.
+    const double f = std::min(1.0, 384.0 / double(vw));
+    const int w = std::max(16, int(std::lround(vw * f)));
+    const int h = std::max(16, int(std::lround(vh * f)));
+    io::Preset a = sessionPreset(st, w, h, kViewBackground);
+    AppState bState = st;
+    bState.edit.scene = wb.abUi.b;
+    io::Preset b = sessionPreset(bState, w, h, kViewBackground);
+    a.name = "A";
+    b.name = "B: " + wb.abUi.bName;
+    const VolumePtr volume = st.data.volume;
+    const float gain = wb.abUi.gain;
+    wb.abJob = std::async(std::launch::async, [a, b, volume, gain, w, h]() {
+        lowerThreadPriority();
+        AbResult r;
+        r.a = a;
+        r.b = b;
+        r.width = w;
+        r.height = h;
+        try {
+            const cli::RenderedPreset ra = cli::renderPresetImage(a, volume, nullptr, w, h);
+            const cli::RenderedPreset rb = cli::renderPresetImage(b, volume, nullptr, w, h);
+            const cli::Comparison c = cli::compareRenders(ra.image, rb.image, gain);
+            r.metrics = c.metrics;
+            r.rgbaA = ra.image.toRgba8(a.image.background);
+            r.rgbaB = rb.image.toRgba8(b.image.background);
+            r.rgbaDiff = c.visual.toRgba8();
+            r.msA = ra.medianMs;
+            r.msB = rb.medianMs;
+        } catch (const std::exception& e) {
+            r.error = e.what();
+        }
+        return r;
+    });
+    wb.abSceneVersion = st.sceneVersion;
+    wb.abPose = st.orbit.pose();
+}
+
+void updateAb(Workbench& wb) {
+    if (wb.abJob.valid() &&
+        wb.abJob.wait_for(std::chrono::seconds(0)) == std::future_status::ready) {
+        wb.ab = wb.abJob.get();
+        if (!wb.ab.error.empty()) {
+            addMessage(wb, "A/B: " + wb.ab.error);
+            if (wb.abScriptWaiting) {
+                fail(wb, 1, "compare: " + wb.ab.error);
+            }
+        } else {
+            wb.abTexA.upload(wb.ab.width, wb.ab.height, wb.ab.rgbaA.data());
+            wb.abTexB.upload(wb.ab.width, wb.ab.height, wb.ab.rgbaB.data());
+            wb.abTexDiff.upload(wb.ab.width, wb.ab.height, wb.ab.rgbaDiff.data());
+        }
+        if (wb.abScriptWaiting && wb.ab.error.empty()) {
+            try {
+                io::savePreset(wb.abScriptPrefix + "-a.session.json", wb.ab.a);
+                io::savePreset(wb.abScriptPrefix + "-b.session.json", wb.ab.b);
+            } catch (const std::exception& e) {
+                fail(wb, 1, e.what());
+            }
+            std::printf("focal: A/B %dx%d: rmse %.9g, max_abs %.9g, covered %zu\n", wb.ab.width,
+                        wb.ab.height, wb.ab.metrics.rmse, wb.ab.metrics.maxAbs,
+                        wb.ab.metrics.coveredPixels);
+        }
+        wb.abScriptWaiting = false;
+    }
+    const AppState& st = wb.state;
+    if (!wb.abUi.open || !wb.abUi.haveB || !st.hasVolume() || wb.abJob.valid()) {
+        return;
+    }
+    const bool stale = st.sceneVersion != wb.abSceneVersion || !(st.orbit.pose() == wb.abPose);
+    if (wb.abUi.requested || (stale && !ImGui::IsAnyMouseDown())) {
+        wb.abUi.requested = false;
+        startAb(wb);
+    }
+}
+
+void drawAbWindow(Workbench& wb) {
+    AbPanelState& ui = wb.abUi;
+    if (!ui.open) {
+        return;
+    }
+    ImGui::SetNextWindowSize(ImVec2(900, 360), ImGuiCond_FirstUseEver);
+    if (ImGui::Begin("A/B comparison", &ui.open)) {
+        const AbResult& r = wb.ab;
+        if (wb.abJob.valid()) {
+            ImGui::TextDisabled("rendering A and B ...");
+        }
+        if (!r.error.empty()) {
+            ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "%s", r.error.c_str());
+        }
+        if (wb.abTexA.valid() && r.width > 0) {
+            ImGui::Text(
+                "RMSE %.6f   max |error| %.6f   PSNR %.2f dB   SSIM %s   covered %zu px   "
+                "A %.0f ms, B %.0f ms",
+                r.metrics.rmse, r.metrics.maxAbs, r.metrics.psnrDb,
+                r.metrics.ssim ? std::to_string(*r.metrics.ssim).c_str() : "n/a",
+                r.metrics.coveredPixels, r.msA, r.msB);
+            ImGui::SameLine();
+            helpMarker(
+                "Premultiplied RGBA over pixels either image covers (alpha > 1/255), as "
+                "`focal compare` (METHOD §4). Difference: red A > B, blue A < B.");
+            const float avail = ImGui::GetContentRegionAvail().x;
+            const float aspect = float(r.height) / float(r.width);
+            if (ui.mode == 0) {
+                const float w = std::max(32.0f, avail / 3.0f - 6.0f);
+                const ImVec2 size(w, w * aspect);
+                ImGui::Image(wb.abTexA.imguiId(), size);
+                ImGui::SameLine();
+                ImGui::Image(wb.abTexB.imguiId(), size);
+                ImGui::SameLine();
+                ImGui::Image(wb.abTexDiff.imguiId(), size);
+                ImGui::TextDisabled("A (live settings) | B (%s) | difference x%.0f",
+                                    ui.bName.c_str(), double(ui.gain));
+            } else {
+                const float w = std::max(32.0f, avail / 2.0f - 6.0f);
+                const ImVec2 size(w, w * aspect);
+                const ImVec2 p = ImGui::GetCursorScreenPos();
+                ImGui::Dummy(size);
+                ImDrawList* draw = ImGui::GetWindowDrawList();
+                const float sx = p.x + ui.split * size.x;
+                draw->AddImage(wb.abTexA.imguiId(), p, ImVec2(sx, p.y + size.y), ImVec2(0, 0),
+                               ImVec2(ui.split, 1));
+                draw->AddImage(wb.abTexB.imguiId(), ImVec2(sx, p.y),
+                               ImVec2(p.x + size.x, p.y + size.y), ImVec2(ui.split, 0),
+                               ImVec2(1, 1));
+                draw->AddLine(ImVec2(sx, p.y), ImVec2(sx, p.y + size.y), IM_COL32_WHITE, 1.0f);
+                ImGui::SameLine();
+                ImGui::Image(wb.abTexDiff.imguiId(), size);
+                ImGui::TextDisabled("A | B split at %.0f %% (one camera) | difference x%.0f",
+                                    100.0 * double(ui.split), double(ui.gain));
+            }
+        }
+    }
+    ImGui::End();
 }
 
 // [SECTION] screenshots
@@ -291,6 +654,11 @@ void writeLayout(const Workbench& wb, const std::string& pngPath, double scale) 
         rect(wb.viewportReport.focalBounds);
         out << '\n';
     }
+    for (const auto& [name, r] : wb.state.ui.widgetRects) {
+        out << "widget " << name;
+        rect(ScreenRect{r[0], r[1], r[2], r[3]});
+        out << '\n';
+    }
 }
 
 void capture(Workbench& wb, const std::string& path) {
@@ -303,6 +671,15 @@ void capture(Workbench& wb, const std::string& path) {
     }
     const ImGuiIO& io = ImGui::GetIO();
     writeLayout(wb, path, double(io.DisplayFramebufferScale.x));
+    if (wb.state.hasVolume() && wb.viewportReport.drawn) {
+        // The 3D view in the screenshot, as a session `focal render` reproduces (issue 6 item 7).
+        try {
+            io::savePreset(sidecarPath(path),
+                           sessionPreset(wb.state, wb.requestedW, wb.requestedH, kViewBackground));
+        } catch (const std::exception& e) {
+            fail(wb, 1, e.what());
+        }
+    }
     addMessage(wb.state, "screenshot " + path);
 }
 
@@ -338,6 +715,9 @@ void handleShortcuts(Workbench& wb) {
         wb.pendingShot = "focal-screenshot-" + std::to_string(++wb.screenshotCounter) + ".png";
         wb.shotCountdown = 1;
     }
+    if (io.KeyCtrl && pressed(GLFW_KEY_E)) {
+        wb.pendingExport = "focal-view-" + std::to_string(++wb.screenshotCounter) + ".png";
+    }
     if (io.KeyCtrl) {
         return;
     }
@@ -372,6 +752,16 @@ void drawMenuBar(Workbench& wb) {
             wb.pendingShot = "focal-screenshot-" + std::to_string(++wb.screenshotCounter) + ".png";
             wb.shotCountdown = 1;
         }
+        if (ImGui::MenuItem("Export 3D view (PNG + session)", "Ctrl+E", false, st.hasVolume())) {
+            wb.pendingExport = "focal-view-" + std::to_string(++wb.screenshotCounter) + ".png";
+        }
+        if (ImGui::MenuItem("Turntable export (36 frames)", nullptr, false,
+                            st.hasVolume() && wb.turntableFrames == 0)) {
+            wb.turntableFrames = 36;
+            wb.turntableIndex = 0;
+            wb.turntableDir = "focal-turntable-" + std::to_string(++wb.screenshotCounter);
+            wb.turntableStartYaw = st.orbit.pose().yawRad;
+        }
         if (ImGui::MenuItem("Quit")) {
             glfwSetWindowShouldClose(wb.window, 1);
         }
@@ -393,6 +783,7 @@ void drawMenuBar(Workbench& wb) {
     if (ImGui::BeginMenu("View")) {
         ImGui::MenuItem("Presentation mode", "F11", &st.ui.presentation);
         ImGui::MenuItem("Statistics overlay", nullptr, &st.ui.showStats);
+        ImGui::MenuItem("A/B comparison", nullptr, &wb.abUi.open);
         ImGui::MenuItem("ImGui demo", nullptr, &st.ui.showDemo);
         ImGui::EndMenu();
     }
@@ -403,32 +794,63 @@ void drawMenuBar(Workbench& wb) {
     ImGui::EndMainMenuBar();
 }
 
+// A collapsing header whose open state is remembered between runs.
+bool header(Workbench& wb, const char* name, bool defaultOpen) {
+    const auto saved = wb.settings.panelsOpen.find(name);
+    if (saved != wb.settings.panelsOpen.end()) {
+        ImGui::SetNextItemOpen(saved->second, ImGuiCond_Once);
+    }
+    const bool open =
+        ImGui::CollapsingHeader(name, defaultOpen ? ImGuiTreeNodeFlags_DefaultOpen : 0);
+    wb.panelsOpen[name] = open;
+    const ImVec2 lo = ImGui::GetItemRectMin();
+    const ImVec2 hi = ImGui::GetItemRectMax();
+    wb.state.ui.widgetRects.push_back(
+        {std::string("header:") + name,
+         {double(lo.x), double(lo.y), double(hi.x - lo.x), double(hi.y - lo.y)}});
+    return open;
+}
+
 void drawControls(Workbench& wb, const ScreenRect& r) {
     AppState& st = wb.state;
     ImGui::SetNextWindowPos(ImVec2(float(r.x), float(r.y)));
     ImGui::SetNextWindowSize(ImVec2(float(r.w), float(r.h)));
     if (ImGui::Begin("Controls", nullptr, kFixed | ImGuiWindowFlags_NoTitleBar)) {
-        if (ImGui::CollapsingHeader("Data", ImGuiTreeNodeFlags_DefaultOpen)) {
+        if (header(wb, "Data", true)) {
             bool cancel = false;
             drawDataPanel(st, wb.loader, wb.dataUi, cancel);
             if (cancel) {
                 wb.loader.cancel();
             }
         }
-        if (ImGui::CollapsingHeader("Slices and cursor", ImGuiTreeNodeFlags_DefaultOpen)) {
+        if (header(wb, "Slices and cursor", true)) {
             wb.editedThisFrame |= drawSlicePanel(st);
         }
-        if (ImGui::CollapsingHeader("View", ImGuiTreeNodeFlags_DefaultOpen)) {
+        if (header(wb, "View", true)) {
             drawViewPanel(st);
         }
-        if (ImGui::CollapsingHeader("Context")) {
+        if (header(wb, "Presets", false)) {
+            wb.presetsUi.viewportW = std::max(1, int(wb.viewportReport.panel.w));
+            wb.presetsUi.viewportH = std::max(1, int(wb.viewportReport.panel.h));
+            wb.sceneEditedThisFrame |= drawPresetsPanel(st, wb.presetsUi, glfwGetTime());
+        }
+        if (header(wb, "Features", false)) {
+            wb.sceneEditedThisFrame |= drawFeaturesPanel(st);
+        }
+        if (header(wb, "Context", false)) {
             wb.sceneEditedThisFrame |= drawContextPanel(st);
         }
-        if (ImGui::CollapsingHeader("Focal region")) {
+        if (header(wb, "Focal region", false)) {
             wb.sceneEditedThisFrame |= drawFocalPanel(st);
         }
-        if (ImGui::CollapsingHeader("Rendering")) {
+        if (header(wb, "Transfer functions", false)) {
+            wb.sceneEditedThisFrame |= drawTfPanel(st, wb.tfUi);
+        }
+        if (header(wb, "Rendering", false)) {
             wb.sceneEditedThisFrame |= drawRenderingPanel(st);
+        }
+        if (header(wb, "A/B comparison", false)) {
+            drawAbPanel(st, wb.abUi);
         }
     }
     ImGui::End();
@@ -477,6 +899,7 @@ void drawFrame(Workbench& wb) {
     const double H = double(io.DisplaySize.y);
     wb.sliceReports = {};
     wb.viewportReport = {};
+    st.ui.widgetRects.clear();
     const ViewportImage image{wb.viewTexture.valid() ? &wb.viewTexture : nullptr, wb.viewStatus,
                               wb.shownSerial > 0 ? &wb.shownStats : nullptr};
     if (st.ui.presentation) {
@@ -502,12 +925,14 @@ void drawFrame(Workbench& wb) {
                     ScreenRect{cx + halfW, top + halfH, cw - halfW, viewH - halfH});
     drawStatusBar(wb, ScreenRect{0, H - statusH, W, statusH});
     drawHelpWindow(st);
+    drawAbWindow(wb);
     if (st.ui.showDemo) {
         ImGui::ShowDemoWindow(&st.ui.showDemo);
     }
 }
 
 void applyStyle(float scale) {
+    ImGui::GetStyle() = ImGuiStyle();  // ScaleAllSizes multiplies: start from the unscaled sizes
     ImGui::StyleColorsDark();
     ImGuiStyle& style = ImGui::GetStyle();
     style.WindowRounding = 0.0f;
@@ -546,27 +971,50 @@ int runWorkbench(const WorkbenchOptions& options) {
                      "xvfb-run -a focal ... or use the subcommands (focal --help)\n");
         return 1;
     }
+    const bool interactive = options.frames <= 0 && wb->script.empty();
+    // Scripted and --frames runs neither read nor write the user's settings (tests stay hermetic).
+    wb->persist = interactive;
+    int windowW = options.width;
+    int windowH = options.height;
+    if (wb->persist) {
+        wb->settingsPath = userSettingsPath();
+        std::vector<std::string> warnings;
+        wb->settings = loadUserSettings(wb->settingsPath, warnings);
+        for (const std::string& w : warnings) {
+            std::fprintf(stderr, "focal: warning: %s\n", w.c_str());
+            addMessage(wb->state, w);
+        }
+        windowW = wb->settings.windowWidth;
+        windowH = wb->settings.windowHeight;
+        wb->state.recentFiles = wb->settings.recentFiles;
+        if (wb->state.recentFiles.size() > AppState::kMaxRecent) {
+            wb->state.recentFiles.resize(AppState::kMaxRecent);
+        }
+    }
     glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
     glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
     glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
     glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
     // The title never carries patient identifiers (issue 6 item 8).
-    wb->window =
-        glfwCreateWindow(options.width, options.height, "Focal workbench", nullptr, nullptr);
+    wb->window = glfwCreateWindow(windowW, windowH, "Focal workbench", nullptr, nullptr);
     if (wb->window == nullptr) {
         std::fprintf(stderr, "focal: error: cannot create an OpenGL 3.3 core window\n");
         glfwTerminate();
         return 1;
     }
     glfwMakeContextCurrent(wb->window);
-    const bool interactive = options.frames <= 0 && wb->script.empty();
     glfwSwapInterval(interactive ? 1 : 0);
-    glfwSetWindowUserPointer(wb->window, &wb->drops);
+    glfwSetWindowSizeLimits(wb->window, 640, 400, GLFW_DONT_CARE, GLFW_DONT_CARE);
+    glfwSetWindowUserPointer(wb->window, wb.get());
     glfwSetDropCallback(wb->window, [](GLFWwindow* w, int count, const char** paths) {
-        auto* drops = static_cast<std::vector<std::string>*>(glfwGetWindowUserPointer(w));
+        auto* self = static_cast<Workbench*>(glfwGetWindowUserPointer(w));
         for (int i = 0; i < count; ++i) {
-            drops->emplace_back(paths[i]);
+            self->drops.emplace_back(paths[i]);
         }
+    });
+    // High DPI: a monitor change re-scales the style and fonts (GLFW content scale).
+    glfwSetWindowContentScaleCallback(wb->window, [](GLFWwindow* w, float, float) {
+        static_cast<Workbench*>(glfwGetWindowUserPointer(w))->rescaleStyle = true;
     });
 
     IMGUI_CHECKVERSION();
@@ -583,6 +1031,18 @@ int runWorkbench(const WorkbenchOptions& options) {
         Workbench& w = *wb;
         w.renderer = std::make_unique<RenderService>();
         w.dataUi.pathInput = options.input;
+#ifdef FOCAL_PRESET_DIR
+        w.presetsUi.presetDirs.emplace_back(FOCAL_PRESET_DIR);
+#endif
+        {
+            std::error_code ec;
+            const auto local = std::filesystem::absolute("presets", ec);
+            if (!ec && std::filesystem::is_directory(local, ec) &&
+                (w.presetsUi.presetDirs.empty() ||
+                 !std::filesystem::equivalent(local, w.presetsUi.presetDirs.front(), ec))) {
+                w.presetsUi.presetDirs.push_back(local);
+            }
+        }
         startLoad(w, options.input, io::LoadOptions{});
         while (glfwWindowShouldClose(w.window) == 0) {
             if (interactive && !w.loader.running()) {
@@ -602,6 +1062,13 @@ int runWorkbench(const WorkbenchOptions& options) {
             }
             runScriptStep(w);
             updateRender(w);
+            processExports(w);
+            if (w.rescaleStyle) {
+                w.rescaleStyle = false;
+                float sx = 1.0f, sy = 1.0f;
+                glfwGetWindowContentScale(w.window, &sx, &sy);
+                applyStyle(std::max(1.0f, sx));
+            }
             if (!w.pendingShot.empty() && renderSettled(w) && --w.shotCountdown <= 0) {
                 w.captureThisFrame = w.pendingShot;
                 w.pendingShot.clear();
@@ -614,6 +1081,14 @@ int runWorkbench(const WorkbenchOptions& options) {
             w.sceneEditedThisFrame = false;
             handleShortcuts(w);
             drawFrame(w);
+            updateAb(w);
+            if (w.persist) {
+                for (const WindowPreset& preset : kWindowPresets) {
+                    if (w.state.edit.window == preset.window) {
+                        w.settings.windowPreset = preset.name;
+                    }
+                }
+            }
             const bool settled = !ImGui::IsAnyItemActive() && !ImGui::IsAnyMouseDown();
             if (w.sceneEditedThisFrame) {
                 ++w.state.sceneVersion;
@@ -634,6 +1109,9 @@ int runWorkbench(const WorkbenchOptions& options) {
                 const double now = glfwGetTime();
                 if (w.lastFrameTime > 0.0 && !interactive) {
                     w.frameMs.push_back(1000.0 * (now - w.lastFrameTime));
+                    if (w.renderer->busy()) {
+                        w.busyFrameMs.push_back(w.frameMs.back());
+                    }
                 }
                 w.lastFrameTime = now;
             }
@@ -653,6 +1131,41 @@ int runWorkbench(const WorkbenchOptions& options) {
             }
         }
         w.loader.cancel();
+        if (w.persist) {
+            glfwGetWindowSize(w.window, &w.settings.windowWidth, &w.settings.windowHeight);
+            w.settings.recentFiles = w.state.recentFiles;
+            for (const auto& [name, open] : w.panelsOpen) {
+                w.settings.panelsOpen[name] = open;
+            }
+            const std::string error = saveUserSettings(w.settingsPath, w.settings);
+            if (!error.empty()) {
+                std::fprintf(stderr, "focal: warning: settings not saved: %s\n", error.c_str());
+            }
+        }
+        if (!w.busyFrameMs.empty()) {
+            std::vector<double> busy = w.busyFrameMs;
+            std::sort(busy.begin(), busy.end());
+            double sum = 0.0;
+            for (double v : busy) {
+                sum += v;
+            }
+            std::printf(
+                "focal: %zu UI frames while the 3D view rendered: mean %.1f ms (%.1f "
+                "frames/s), median %.1f ms, p95 %.1f ms\n",
+                busy.size(), sum / double(busy.size()), 1000.0 * double(busy.size()) / sum,
+                busy[busy.size() / 2], busy[std::min(busy.size() - 1, busy.size() * 95 / 100)]);
+        }
+        if (!w.latencyFull.empty()) {
+            std::vector<double> first = w.latencyFirst;
+            std::vector<double> full = w.latencyFull;
+            std::sort(first.begin(), first.end());
+            std::sort(full.begin(), full.end());
+            std::printf(
+                "focal: %zu focal moves: first picture median %.1f ms (max %.1f), full "
+                "quality median %.1f ms (max %.1f)\n",
+                full.size(), first[first.size() / 2], first.back(), full[full.size() / 2],
+                full.back());
+        }
         if (!w.frameMs.empty()) {
             // One summary line for benchmarks (docs/bench/gui-*.txt).
             std::vector<double> sorted = w.frameMs;

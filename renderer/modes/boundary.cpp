@@ -14,6 +14,26 @@ struct BoundaryPolicy {
     bool soft;
     bool silhouette;  // false when the gradient was not built (S = kn everywhere)
 
+    // The hard mask decides pre() alone: the chunk sampler may test it for 16 cells at once.
+    const std::uint8_t* hardMask() const { return soft ? nullptr : fk->features->maskData(); }
+    // The chunk repeats post() for the hard mask and an integer exponent (powUnit's squaring).
+    bool chunkOpacity(ChunkClassify& c) const {
+        if (soft || !silhouette || !(n >= T(0) && n <= T(64) && n == std::floor(n)) ||
+            fk->features->gradientPart() == nullptr) {
+            return false;
+        }
+        c.gradient = fk->features->gradientPart()->quantised.front().data();
+        c.silhouette = true;
+        c.gradScale = fk->features->gradientScale();
+        c.viewX = static_cast<float>(view.x);
+        c.viewY = static_cast<float>(view.y);
+        c.viewZ = static_cast<float>(view.z);
+        c.kn = static_cast<float>(kn);
+        c.ks = static_cast<float>(ks);
+        c.gradEps = static_cast<float>(fk->gradEps);
+        c.exponent = static_cast<int>(n);
+        return true;
+    }
     bool pre(const Vec3<T>& p, T& m) const {
         if (soft) {
             m = static_cast<T>(fk->features->maskAt(vec3(p)));
@@ -47,8 +67,8 @@ void integrateBoundary(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, con
                                       static_cast<T>(b.n),
                                       b.softMask,
                                       fk.features->hasGradient()};
-    compositeCells(fk, ray, seg, fk.context, fk.contextVisible, fk.ctx.shading, policy, acc,
-                   counters, record);
+    compositeCells(fk, ray, seg, fk.context, fk.contextSkip, fk.ctx.shading, policy, acc, counters,
+                   record);
 }
 
 #define FOCAL_INST_BOUNDARY(T, V)                                                           \

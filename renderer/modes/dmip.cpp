@@ -2,6 +2,8 @@
 // w(f) * (1 - kd * depth), w = clamp((f - L) / (H - L), 0, 1); one layer, RGBA = ramp(value),
 // alpha = value * opacityScale * gamma. f is the CT value (contour source "value") or |g|
 // ("gradient").
+#include <limits>
+
 #include "renderer/modes/modes.h"
 
 namespace focal::kernel {
@@ -23,20 +25,32 @@ void integrateDmip(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, const S
     auto weight = [&](T f) { return clampOrLo((f - lo) * invWidth, T(0), T(1)); };
     T best = T(0);
     double bestT = kInfinity;
-    walkCells(
-        ray, seg.t0, seg.t1, fk.bricks, counters,
-        [&](const LatticeCell& c, const Vec3<T>& p) {
-            if (!feat.maskNearest(vec3(p))) {
-                return true;
-            }
-            const T f = useMagnitude ? static_cast<T>(feat.magnitudeAt(vec3(p))) : fk.field(p);
-            const T w = weight(f);
-            const T val = w * (T(1) - kd * static_cast<T>(ray.depth(c.mid)));
-            if (val > best) {
-                best = val;
-                bestT = c.mid;
-            }
+    auto take = [&](const LatticeCell& c, T f) {
+        const T w = weight(f);
+        const T val = w * (T(1) - kd * static_cast<T>(ray.depth(c.mid)));
+        if (val > best) {
+            best = val;
+            bestT = c.mid;
+        }
+        return true;
+    };
+    auto cell = [&](const LatticeCell& c, const Vec3<T>& p) {
+        if (!feat.maskNearest(vec3(p))) {
             return true;
+        }
+        return take(c, useMagnitude ? static_cast<T>(feat.magnitudeAt(vec3(p))) : fk.field(p));
+    };
+    // Chunks test the mask and pass values <= L (weight 0 cannot beat best >= 0).
+    auto chunkCell = [&](const LatticeCell& c, const Vec3<T>&, T f) { return take(c, f); };
+    walkRuns(
+        ray, seg.t0, seg.t1, fk.bricks, counters,
+        [&](const SegmentCells& cells, std::int64_t k0, std::int64_t k1) {
+            if (useMagnitude) {
+                return visitCells(ray, cells, k0, k1, counters, cell);
+            }
+            return visitRunChunked(fk.field, ray, cells, k0, k1, static_cast<float>(lo),
+                                   std::numeric_limits<float>::infinity(), feat.maskData(),
+                                   counters, chunkCell, cell);
         },
         [&](int id, std::int64_t, std::int64_t) {
             // Exact: a brick without mask voxels, or whose largest possible value cannot beat the

@@ -7,6 +7,8 @@ namespace focal::kernel {
 namespace {
 
 struct PlainPolicy {
+    const std::uint8_t* hardMask() const { return nullptr; }
+    bool chunkOpacity(ChunkClassify&) const { return true; }  // m = S = 1
     template <typename T>
     bool pre(const Vec3<T>&, T&) const {
         return true;
@@ -21,9 +23,9 @@ struct PlainPolicy {
 
 template <typename T, typename V>
 void integrateDvr(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, const Segment& seg,
-                  const Classifier<T>& cls, const std::uint8_t* visible, bool shading,
+                  const Classifier<T>& cls, const std::uint8_t* skipDistance, bool shading,
                   AccumulatorT<T>& acc, FrameCounters& counters, RayRecord& record) {
-    compositeCells(fk, ray, seg, cls, visible, shading, PlainPolicy{}, acc, counters, record);
+    compositeCells(fk, ray, seg, cls, skipDistance, shading, PlainPolicy{}, acc, counters, record);
 }
 
 #define FOCAL_INST_DVR(T, V)                                                                    \

@@ -19,7 +19,7 @@ void integrateContext(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, cons
             integrateIso(fk, ray, seg, fk.ctx.iso, acc, counters, record);
             return;
         case ContextMode::Dvr:
-            integrateDvr(fk, ray, seg, fk.context, fk.contextVisible, fk.ctx.shading, acc, counters,
+            integrateDvr(fk, ray, seg, fk.context, fk.contextSkip, fk.ctx.shading, acc, counters,
                          record);
             return;
         case ContextMode::Off:
@@ -32,7 +32,7 @@ void integrateFocal(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, const 
                     AccumulatorT<T>& acc, FrameCounters& counters, RayRecord& record) {
     switch (fk.foc.mode) {
         case FocalMode::Dvr:
-            integrateDvr(fk, ray, seg, fk.focal, fk.focalVisible, fk.foc.shading, acc, counters,
+            integrateDvr(fk, ray, seg, fk.focal, fk.focalSkip, fk.foc.shading, acc, counters,
                          record);
             return;
         case FocalMode::Mip:

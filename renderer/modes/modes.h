@@ -30,11 +30,11 @@ RgbaT<T> debugPixel(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, const 
                     DebugView view, FrameCounters& counters);
 
 // ---- the mode integrators (modes/<mode>.cpp) ----
-// Emission-absorption over the cells (METHOD §4) with a region's classifier; visible: per-brick
-// table for skipping (null: no skipping). Used by context `dvr` and focal `dvr`.
+// Emission-absorption over the cells (METHOD §4) with a region's classifier; skipDistance:
+// per-brick table for skipping (null: no skipping). Used by context `dvr` and focal `dvr`.
 template <typename T, typename V>
 void integrateDvr(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, const Segment& seg,
-                  const Classifier<T>& cls, const std::uint8_t* visible, bool shading,
+                  const Classifier<T>& cls, const std::uint8_t* skipDistance, bool shading,
                   AccumulatorT<T>& acc, FrameCounters& counters, RayRecord& record);
 // Context `boundary`: Eq. 1 on mask voxels with the silhouette term (METHOD §5).
 template <typename T, typename V>

@@ -5,6 +5,8 @@
 // for bit.
 #pragma once
 
+#include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -18,6 +20,7 @@
 #include "renderer/ray_lattice.h"
 #include "renderer/render_settings.h"
 #include "renderer/segments.h"
+#include "renderer/simd/chunk_sampler.h"
 #include "renderer/transfer_function.h"
 #include "renderer/volume.h"
 
@@ -116,8 +119,10 @@ struct FrameKernel {
     const BrickGrid* bricks = nullptr;         // null: no skipping
     Classifier<T> context;
     Classifier<T> focal;
-    const std::uint8_t* contextVisible = nullptr;  // per brick id: the context TF can see it
-    const std::uint8_t* focalVisible = nullptr;    // per brick id: the focal TF can see it
+    // Per brick id: 0 where the context / focal classification can see the brick, else the
+    // chessboard distance to the nearest such brick (brickSkipDistances); null: no skipping.
+    const std::uint8_t* contextSkip = nullptr;
+    const std::uint8_t* focalSkip = nullptr;
     ContextSettings ctx;
     FocalSettings foc;
     LightingSettings light;
@@ -145,102 +150,289 @@ struct RayKernel {
     double depth(double t) const { return clampOrLo(depthOffset + t * depthRate, 0.0, 1.0); }
 };
 
-// Time the index-space ray leaves the cell region of brick `b` (planes B*c - 0.5), +inf if never.
+// Which brick a sample lies in and when the ray leaves a cube of bricks, in the ray's t (mm).
+// Brick of a sample: floor((x + 0.5) / B) clamped, as BrickGrid::brickOf with a reciprocal
+// multiply; exit planes B·c - 0.5. Run ends found this way are exact only to rounding, which is
+// safe: a brick's summary covers a one-voxel apron, i.e. every sample within half a voxel of its
+// cells, so a sample attributed to a neighbouring brick by rounding still reads covered voxels.
 template <typename T>
-inline double brickExit(const BrickGrid& grid, const RayKernel<T>& ray, const ivec3& b) {
-    double tExit = kInfinity;
-    for (int a = 0; a < 3; ++a) {
-        const double d = static_cast<double>(ray.dIdx[a]);
-        if (d == 0.0 || ray.invDIdx[a] == 0.0) {
+struct BrickWalk {
+    const BrickGrid& grid;
+    const RayKernel<T>& ray;
+    float invB;
+    ivec3 last;
+    double brickSize;
+
+    BrickWalk(const BrickGrid& g, const RayKernel<T>& r)
+        : grid(g),
+          ray(r),
+          invB(1.0f / static_cast<float>(g.brickSize())),
+          last(g.brickCounts() - ivec3(1)),
+          brickSize(static_cast<double>(g.brickSize())) {}
+
+    static int coord(float x, float invB, int lastC) {
+        const float c = std::floor((x + 0.5f) * invB);
+        return !(c >= 0.0f) ? 0 : (c >= static_cast<float>(lastC) ? lastC : static_cast<int>(c));
+    }
+    ivec3 brickAt(const Vec3<T>& p) const {
+        return ivec3(coord(static_cast<float>(p.x), invB, last.x),
+                     coord(static_cast<float>(p.y), invB, last.y),
+                     coord(static_cast<float>(p.z), invB, last.z));
+    }
+    // Time the ray leaves the bricks [b - r, b + r] per axis (r >= 0); +inf when it leaves them
+    // only through the grid's outer faces (the outer bricks extend to the box).
+    double exitTime(const ivec3& b, int r) const {
+        double tExit = kInfinity;
+        for (int a = 0; a < 3; ++a) {
+            const double inv = ray.invDIdx[a];
+            if (inv == 0.0) {
+                continue;
+            }
+            const int c = inv > 0.0 ? b[a] + r + 1 : b[a] - r;
+            if (inv > 0.0 ? c > last[a] : c <= 0) {
+                continue;
+            }
+            const double plane = brickSize * static_cast<double>(c) - 0.5;
+            tExit = std::fmin(tExit, (plane - static_cast<double>(ray.oIdx[a])) * inv);
+        }
+        return tExit;
+    }
+    // From brick b on, the time the ray enters the first brick with skipDistance != 0 (+inf
+    // when none before tEnd), by a DDA over the brick planes; counts the visible bricks it
+    // passes. Plane times come from the plane index each step (no accumulated error).
+    double visibleRunEnd(ivec3 b, double tEnd, const std::uint8_t* skipDistance,
+                         FrameCounters& counters) const {
+        double tNext[3];
+        int step[3];
+        for (int a = 0; a < 3; ++a) {
+            step[a] = ray.invDIdx[a] > 0.0 ? 1 : (ray.invDIdx[a] < 0.0 ? -1 : 0);
+            tNext[a] = planeTime(a, b[a], step[a]);
+        }
+        for (;;) {
+            const int a =
+                tNext[0] < tNext[1] ? (tNext[0] < tNext[2] ? 0 : 2) : (tNext[1] < tNext[2] ? 1 : 2);
+            const double t = tNext[a];
+            if (!(t < tEnd)) {
+                return kInfinity;
+            }
+            b[a] += step[a];
+            if (skipDistance[grid.brickId(b.x, b.y, b.z)] != 0) {
+                return t;
+            }
+            ++counters.bricksVisited;
+            tNext[a] = planeTime(a, b[a], step[a]);
+        }
+    }
+    // Time the ray crosses the far plane of brick coordinate c on axis a moving by step; +inf
+    // for no motion or the grid's outer face.
+    double planeTime(int a, int c, int step) const {
+        if (step == 0) {
+            return kInfinity;
+        }
+        const int plane = step > 0 ? c + 1 : c;
+        if (step > 0 ? plane > last[a] : plane <= 0) {
+            return kInfinity;
+        }
+        return (brickSize * static_cast<double>(plane) - 0.5 - static_cast<double>(ray.oIdx[a])) *
+               ray.invDIdx[a];
+    }
+};
+
+// The cells of [a, b) on the ray's lattice: the two end cells clipped (RayLattice::cell), the
+// interior ones of length h with midpoint (k + 1/2 + j) h, bit for bit as RayLattice::cell.
+struct SegmentCells {
+    const RayLattice& lat;
+    double a, b;
+    CellRange range;
+
+    SegmentCells(const RayLattice& l, double a0, double b0)
+        : lat(l), a(a0), b(b0), range(l.cells(a0, b0)) {}
+
+    LatticeCell cell(std::int64_t k) const {
+        if (k > range.first && k < range.last) {
+            LatticeCell c;
+            c.lo = lat.tau(k);
+            c.hi = lat.tau(k + 1);
+            c.mid = (static_cast<double>(k) + 0.5 + lat.jitter()) * lat.step();
+            c.length = lat.step();
+            return c;
+        }
+        return lat.cell(k, a, b);
+    }
+    // Last cell of a run that starts at k and whose bricks the ray leaves at tExit (>= k).
+    std::int64_t runEnd(std::int64_t k, double tExit) const {
+        if (!(tExit < b)) {
+            return range.last;
+        }
+        return std::clamp(lat.firstMidAtOrAfter(tExit) - 1, k, range.last);
+    }
+};
+
+// Visits cells k0..k1 in order; false when visit stopped the walk (termination).
+template <typename T, typename Visit>
+inline bool visitCells(const RayKernel<T>& ray, const SegmentCells& cells, std::int64_t k0,
+                       std::int64_t k1, FrameCounters& counters, Visit& visit) {
+    for (std::int64_t k = k0; k <= k1; ++k) {
+        const LatticeCell c = cells.cell(k);
+        if (!(c.length > 0.0)) {
             continue;
         }
-        const int c = d > 0.0 ? b[a] + 1 : b[a];
-        if (d > 0.0 ? c >= grid.brickCounts()[a] : c <= 0) {
-            continue;  // the outer face: the brick extends to the box exit
+        ++counters.cellsSampled;
+        if (!visit(c, ray.at(c.mid))) {
+            counters.cellsTerminated += static_cast<std::uint64_t>(cells.range.last - k);
+            return false;
         }
-        const double t =
-            (static_cast<double>(grid.planeIndex(c)) - static_cast<double>(ray.oIdx[a])) / d;
-        tExit = std::fmin(tExit, t);
     }
-    return tExit;
+    return true;
 }
 
-// Walks the cells of [a, b) on the ray's lattice in order.
-//   visit(const LatticeCell&, const Vec3<T>& p) -> bool: false stops the walk (termination);
+// Walks the cells of [a, b) on the ray's lattice in order, one brick run at a time.
+//   visitRun(const SegmentCells&, std::int64_t k0, std::int64_t k1) -> bool visits cells k0..k1
+//   (visitCells, or in chunks); false stops the walk (termination);
 //   skipRun(int brickId, std::int64_t kFirst, std::int64_t kLast) -> bool: true removes the whole
 //   run of cells whose samples lie in that brick (called only when bricks != null).
-// Returns false when visit stopped the walk.
+// Returns false when the walk was stopped.
+template <typename T, typename VisitRun, typename SkipRun>
+inline bool walkRuns(const RayKernel<T>& ray, double a, double b, const BrickGrid* bricks,
+                     FrameCounters& counters, VisitRun&& visitRun, SkipRun&& skipRun) {
+    const SegmentCells cells(ray.lattice, a, b);
+    if (cells.range.empty()) {
+        return true;
+    }
+    if (bricks == nullptr || bricks->empty()) {
+        return visitRun(cells, cells.range.first, cells.range.last);
+    }
+    const BrickWalk<T> walk(*bricks, ray);
+    for (std::int64_t k = cells.range.first; k <= cells.range.last;) {
+        const ivec3 bk = walk.brickAt(ray.at(cells.cell(k).mid));
+        const std::int64_t kEnd = cells.runEnd(k, walk.exitTime(bk, 0));
+        ++counters.bricksVisited;
+        if (skipRun(bricks->brickId(bk.x, bk.y, bk.z), k, kEnd)) {
+            ++counters.bricksSkipped;
+            counters.cellsSkipped += static_cast<std::uint64_t>(kEnd - k + 1);
+        } else if (!visitRun(cells, k, kEnd)) {
+            return false;
+        }
+        k = kEnd + 1;
+    }
+    return true;
+}
+
+// walkRuns with a per-cell visit(const LatticeCell&, const Vec3<T>& p) -> bool.
 template <typename T, typename Visit, typename SkipRun>
 inline bool walkCells(const RayKernel<T>& ray, double a, double b, const BrickGrid* bricks,
                       FrameCounters& counters, Visit&& visit, SkipRun&& skipRun) {
-    const RayLattice& lat = ray.lattice;
-    const CellRange range = lat.cells(a, b);
-    if (range.empty()) {
-        return true;
-    }
-    auto visitRange = [&](std::int64_t k0, std::int64_t k1) {
-        for (std::int64_t k = k0; k <= k1; ++k) {
-            const LatticeCell c = lat.cell(k, a, b);
-            if (!(c.length > 0.0)) {
-                continue;
-            }
-            ++counters.cellsSampled;
-            if (!visit(c, ray.at(c.mid))) {
-                counters.cellsTerminated += static_cast<std::uint64_t>(range.last - k);
+    return walkRuns(
+        ray, a, b, bricks, counters,
+        [&](const SegmentCells& cells, std::int64_t k0, std::int64_t k1) {
+            return visitCells(ray, cells, k0, k1, counters, visit);
+        },
+        skipRun);
+}
+
+// The chunk sampler's view of a float ray through an int16 field.
+inline ChunkRay chunkRay(const VoxelSampler<std::int16_t, float>& field,
+                         const RayKernel<float>& ray, const std::uint8_t* hardMask) {
+    return ChunkRay{field.data,
+                    field.nx,
+                    field.ny,
+                    field.nz,
+                    field.sy,
+                    field.sz,
+                    field.hx,
+                    field.hy,
+                    field.hz,
+                    ray.oIdx.x,
+                    ray.oIdx.y,
+                    ray.oIdx.z,
+                    ray.dIdx.x,
+                    ray.dIdx.y,
+                    ray.dIdx.z,
+                    ray.lattice.step(),
+                    ray.lattice.jitter(),
+                    hardMask};
+}
+
+// Visits cells k0..k1 of a run in order, the interior ones 16 at a time through sampleChunk on the
+// float / int16 path: chunkCell(const LatticeCell&, const Vec3<T>& p, T value) -> bool for each
+// candidate cell (the others are passed: the caller's hull and mask say they change nothing),
+// cell(const LatticeCell&, const Vec3<T>& p) -> bool for the two clipped end cells and on the
+// other paths. False stops the walk (termination), with the counters visitCells keeps.
+template <typename T, typename V, typename ChunkCell, typename Cell>
+inline bool visitRunChunked(const VoxelSampler<V, T>& field, const RayKernel<T>& ray,
+                            const SegmentCells& cells, std::int64_t k0, std::int64_t k1,
+                            float hullLo, float hullHi, const std::uint8_t* hardMask,
+                            FrameCounters& counters, ChunkCell& chunkCell, Cell& cell) {
+    if constexpr (std::is_same_v<T, float> && std::is_same_v<V, std::int16_t>) {
+        const std::int64_t i0 = std::max(k0, cells.range.first + 1);
+        const std::int64_t i1 = std::min(k1, cells.range.last - 1);
+        if (i1 >= i0) {
+            if (!visitCells(ray, cells, k0, i0 - 1, counters, cell)) {
                 return false;
             }
-        }
-        return true;
-    };
-    if (bricks == nullptr || bricks->empty()) {
-        return visitRange(range.first, range.last);
-    }
-    const BrickGrid& grid = *bricks;
-    // Brick of a sample: floor((x + 0.5) / B) clamped, as BrickGrid::brickOf but with a
-    // reciprocal multiply (exact for B = 8). Any monotone rule within the one-voxel apron is safe.
-    const float invB = 1.0f / static_cast<float>(grid.brickSize());
-    const ivec3 lastBrick = grid.brickCounts() - ivec3(1);
-    auto coord = [invB](float x, int last) {
-        const float c = std::floor((x + 0.5f) * invB);
-        return !(c >= 0.0f) ? 0 : (c >= static_cast<float>(last) ? last : static_cast<int>(c));
-    };
-    auto brickOfCell = [&](std::int64_t k) {
-        const Vec3<T> p = ray.at(lat.cell(k, a, b).mid);
-        return ivec3(coord(static_cast<float>(p.x), lastBrick.x),
-                     coord(static_cast<float>(p.y), lastBrick.y),
-                     coord(static_cast<float>(p.z), lastBrick.z));
-    };
-    std::int64_t k = range.first;
-    ivec3 next(0);
-    bool haveNext = false;  // the brick of cell k, found while closing the previous run
-    while (k <= range.last) {
-        const ivec3 bk = haveNext ? next : brickOfCell(k);
-        haveNext = false;
-        // Last cell of this brick's run: estimate from the exit plane, then correct exactly.
-        std::int64_t kEnd = range.last;
-        const double tExit = brickExit(grid, ray, bk);
-        if (tExit < b) {
-            kEnd = std::clamp(lat.cellOf(tExit), k, range.last);
-        }
-        while (kEnd > k && brickOfCell(kEnd) != bk) {
-            --kEnd;
-        }
-        while (kEnd < range.last) {
-            const ivec3 bn = brickOfCell(kEnd + 1);
-            if (bn != bk) {
-                next = bn;
-                haveNext = true;
-                break;
+            const ChunkRay cr = chunkRay(field, ray, hardMask);
+            ChunkSamples s;
+            for (std::int64_t k = i0; k <= i1; k += kChunkCells) {
+                const int n = static_cast<int>(std::min<std::int64_t>(kChunkCells, i1 - k + 1));
+                sampleChunk(cr, k, n, hullLo, hullHi, nullptr, s);
+                for (std::uint32_t m = s.candidates; m != 0; m &= m - 1) {
+                    const int i = std::countr_zero(m);
+                    if (!chunkCell(cells.cell(k + i), Vec3<T>(s.px[i], s.py[i], s.pz[i]),
+                                   s.value[i])) {
+                        counters.cellsSampled += static_cast<std::uint64_t>(i + 1);
+                        counters.cellsTerminated +=
+                            static_cast<std::uint64_t>(cells.range.last - (k + i));
+                        return false;
+                    }
+                }
+                counters.cellsSampled += static_cast<std::uint64_t>(n);
             }
-            ++kEnd;
+            return visitCells(ray, cells, i1 + 1, k1, counters, cell);
         }
-        ++counters.bricksVisited;
-        const int id = grid.brickId(bk.x, bk.y, bk.z);
-        if (skipRun(id, k, kEnd)) {
-            ++counters.bricksSkipped;
+    }
+    return visitCells(ray, cells, k0, k1, counters, cell);
+}
+
+// walkCells for a skip decision fixed for the frame: skipDistance[id] is 0 for a brick the mode
+// may see, else the chessboard distance to the nearest such brick (brickSkipDistances), so a run
+// of invisible bricks is crossed in one step per cube rather than one per brick. The visited
+// cells are those of walkCells with skipRun = (skipDistance[id] != 0).
+//   visitRun(const SegmentCells&, std::int64_t k0, std::int64_t k1) -> bool visits cells k0..k1
+//   (visitCells, or a chunked equivalent) and returns false when the walk stops.
+template <typename T, typename VisitRun>
+inline bool walkVisibleCells(const RayKernel<T>& ray, double a, double b, const BrickGrid* bricks,
+                             const std::uint8_t* skipDistance, FrameCounters& counters,
+                             VisitRun&& visitRun) {
+    const SegmentCells cells(ray.lattice, a, b);
+    if (cells.range.empty()) {
+        return true;
+    }
+    if (bricks == nullptr || bricks->empty() || skipDistance == nullptr) {
+        return visitRun(cells, cells.range.first, cells.range.last);
+    }
+    const BrickWalk<T> walk(*bricks, ray);
+    for (std::int64_t k = cells.range.first; k <= cells.range.last;) {
+        const ivec3 bk = walk.brickAt(ray.at(cells.cell(k).mid));
+        const int dist = skipDistance[bricks->brickId(bk.x, bk.y, bk.z)];
+        std::int64_t kEnd = 0;
+        if (dist == 0) {
+            // Consecutive visible bricks make one run (whole chunks for the SIMD sampler),
+            // followed by an incremental DDA until the first brick it may skip.
+            ++counters.bricksVisited;
+            kEnd = cells.runEnd(k, walk.visibleRunEnd(bk, cells.b, skipDistance, counters));
+            if (!visitRun(cells, k, kEnd)) {
+                return false;
+            }
+        } else {
+            kEnd = cells.runEnd(k, walk.exitTime(bk, dist - 1));
+            // Bricks crossed by the jump: one plus the brick planes between its first and last
+            // sample, as the brick-by-brick walk would have counted them.
+            const ivec3 be = walk.brickAt(ray.at(cells.cell(kEnd).mid));
+            const ivec3 db = glm::abs(be - bk);
+            const auto crossed = static_cast<std::uint64_t>(1 + db.x + db.y + db.z);
+            counters.bricksVisited += crossed;
+            counters.bricksSkipped += crossed;
             counters.cellsSkipped += static_cast<std::uint64_t>(kEnd - k + 1);
-        } else if (!visitRange(k, kEnd)) {
-            return false;
         }
         k = kEnd + 1;
     }

@@ -96,6 +96,23 @@ TEST(Script, ParsesEveryStep) {
     EXPECT_EQ(steps[8].text, "out dir/a.png");
 }
 
+TEST(Script, ParsesExportSteps) {
+    const auto steps = parseScript(
+        "export out/view.png\nturntable 12 out/turn\nload-preset presets/liver-dvr.json\n"
+        "compare presets/liver-off.json out/ab\n",
+        "t.focal");
+    ASSERT_EQ(steps.size(), 4u);
+    EXPECT_EQ(steps[0].op, ScriptOp::ExportView);
+    EXPECT_EQ(steps[0].text, "out/view.png");
+    EXPECT_EQ(steps[1].op, ScriptOp::Turntable);
+    EXPECT_EQ(steps[1].count, 12);
+    EXPECT_EQ(steps[1].text, "out/turn");
+    EXPECT_EQ(steps[2].op, ScriptOp::LoadPreset);
+    EXPECT_EQ(steps[3].op, ScriptOp::Compare);
+    EXPECT_EQ(steps[3].text, "presets/liver-off.json");
+    EXPECT_EQ(steps[3].key, "out/ab");
+}
+
 TEST(Script, ErrorsNameFileAndLine) {
     auto expectError = [](const char* text, const char* fragment) {
         try {
@@ -110,6 +127,8 @@ TEST(Script, ErrorsNameFileAndLine) {
     expectError("click-slice axial 1.5 0\n", "in [0, 1]");
     expectError("move-focal 1\n", "expected `move-focal DX DY`");
     expectError("frames nan\n", "not a finite number");
+    expectError("turntable 0 out\n", "turntable N needs 1 <= N <= 3600");
+    expectError("export\n", "expected `export PNG`");
     expectError("fly away\n", "unknown step `fly`");
     EXPECT_THROW(loadScript("/nonexistent/dir/x.focal"), ScriptError);
 }

@@ -378,5 +378,134 @@ TEST(PresetIo, ShippedPresetsLoadCleanly) {
     expectTfEq(a.contextTf, tfPresetAnchorVtk());
 }
 
+// ---- Sessions (issue 6 item 7): features, world positions, exact rotation, session facts ----
+
+TEST(PresetIo, FeaturesPositionsAndSessionRoundTrip) {
+    Preset p = everyFieldChanged();
+    p.features.gradientOperator = GradientOperator::Sobel;
+    p.features.sigmaMm = 0.75;
+    p.features.tauMode = TauMode::Percentile;
+    p.features.tau = 62.5;
+    p.features.hysteresis = true;
+    p.features.tauLow = 30.0;
+    p.features.contourSource = ContourSource::GradientMagnitude;
+    p.positions = PositionFrame::World;
+    SessionInfo info;
+    info.program = "focal 9.9.9";
+    info.volumeHash = 0xfedcba9876543210ull;
+    info.volumeDims = {64, 32, 16};
+    info.volumeSpacingMm = dvec3(0.7, 0.7, 2.5);
+    p.session = info;
+    const std::string text = presetToJson(p);
+    const PresetLoad back = parsePreset(text, "s.json");
+    EXPECT_TRUE(back.warnings.empty()) << back.warnings.front();
+    expectPresetEq(p, back.preset);
+    EXPECT_TRUE(back.preset.features == p.features);
+    EXPECT_EQ(back.preset.positions, PositionFrame::World);
+    ASSERT_TRUE(back.preset.session.has_value());
+    EXPECT_EQ(back.preset.session->program, "focal 9.9.9");
+    EXPECT_EQ(back.preset.session->volumeHash, 0xfedcba9876543210ull);
+    EXPECT_EQ(back.preset.session->volumeDims[2], 16);
+    EXPECT_EQ(back.preset.session->volumeSpacingMm, info.volumeSpacingMm);
+    // The quaternion comes back bit for bit (Euler degrees alone would not).
+    EXPECT_EQ(back.preset.focalShape->pose().rotation, p.focalShape->pose().rotation);
+    EXPECT_EQ(presetToJson(back.preset), text);
+}
+
+TEST(PresetIo, FeatureFieldsAreValidatedByPath) {
+    EXPECT_NE(errorOf(R"({"version": 1, "features": {"operator": "roberts"}})")
+                  .find("features.operator: expected one of zh, central, sobel"),
+              std::string::npos);
+    EXPECT_NE(errorOf(R"({"version": 1, "features": {"sigma_mm": -1}})").find("features.sigma_mm"),
+              std::string::npos);
+    EXPECT_NE(errorOf(R"({"version": 1, "features": {"tau_mode": "percentile", "tau": 150}})")
+                  .find("features.tau: expected a number in [0, 100]"),
+              std::string::npos);
+    EXPECT_NE(errorOf(R"({"version": 1, "features": {"tau": 5, "hysteresis": true,
+                          "tau_low": 9}})")
+                  .find("features.tau_low: expected a number <= tau"),
+              std::string::npos);
+    EXPECT_NE(errorOf(R"({"version": 1, "positions": "origin"})")
+                  .find("positions: expected one of volume-centre, world"),
+              std::string::npos);
+    EXPECT_NE(errorOf(R"({"version": 1, "session": {"volume_hash": "12g"}})")
+                  .find("session.volume_hash: expected 16 hex digits"),
+              std::string::npos);
+    EXPECT_NE(errorOf(R"({"version": 1, "session": {"volume_dims": [1, 2.5, 3]}})")
+                  .find("session.volume_dims[1]"),
+              std::string::npos);
+    EXPECT_NE(errorOf(R"({"version": 1, "focal": {"shape": {"kind": "sphere",
+                          "rotation_quat": [2, 0, 0, 0]}}})")
+                  .find("focal.shape.rotation_quat"),
+              std::string::npos);
+    EXPECT_NE(errorOf(R"({"version": 1, "focal": {"shape": {"kind": "sphere",
+                          "rotation_deg": [0, 0, 90], "rotation_quat": [1, 0, 0, 0]}}})")
+                  .find("focal.shape.rotation_deg: disagrees with rotation_quat"),
+              std::string::npos);
+    // Defaults when absent: the paper's features.
+    const Preset d = parsePreset(R"({"version": 1})", "d.json").preset;
+    EXPECT_TRUE(d.features == FeatureSettings{});
+    EXPECT_EQ(d.positions, PositionFrame::VolumeCentre);
+    EXPECT_FALSE(d.session.has_value());
+}
+
+TEST(PresetIo, WorldPositionsAreUsedAsWritten) {
+    const VolumePtr v = Volume::fromInt16(
+        VolumeGeometry{ivec3(4, 4, 4), dvec3(1.0), dvec3(100.0, 50.0, -20.0), dmat3(1.0)},
+        std::vector<std::int16_t>(64, 0));
+    Preset p;
+    p.cameraPlacement = CameraPlacement::Explicit;
+    p.camera.eyeMm = dvec3(0.1, -300.3, 0.7);
+    p.camera.targetMm = dvec3(0.2, 0.3, 0.4);
+    Pose pose;
+    pose.centreMm = dvec3(1.1, 2.2, 3.3);
+    p.focalShape = FocalShape(pose, Sphere{});
+    p.positions = PositionFrame::World;
+    EXPECT_EQ(resolveCamera(p, *v, 1.0).eyeMm, p.camera.eyeMm);
+    EXPECT_EQ(resolveFocalShape(p, *v)->pose().centreMm, pose.centreMm);
+    p.positions = PositionFrame::VolumeCentre;
+    EXPECT_EQ(resolveCamera(p, *v, 1.0).eyeMm, p.camera.eyeMm + v->centreWorld());
+    EXPECT_EQ(resolveFocalShape(p, *v)->pose().centreMm, pose.centreMm + v->centreWorld());
+    p.session = SessionInfo{"focal", v->contentHash() ^ 1u, {4, 4, 4}, dvec3(1.0)};
+    EXPECT_NE(checkSessionVolume(p, *v).find("session.volume_hash"), std::string::npos);
+    p.session->volumeHash = v->contentHash();
+    EXPECT_EQ(checkSessionVolume(p, *v), "");
+}
+
+// ---- The workbench's settings file: lenient, never throws on a field ----
+
+TEST(UserSettingsIo, RoundTripAndLenientFields) {
+    UserSettings u;
+    u.windowWidth = 1600;
+    u.windowHeight = 900;
+    u.recentFiles = {"/a/b.nrrd", "phantom"};
+    u.panelsOpen = {{"Context", true}, {"Rendering", false}};
+    u.windowPreset = "liver";
+    u.lastSessionDir = "/tmp/s";
+    std::vector<std::string> warnings;
+    const UserSettings back = parseUserSettings(userSettingsToJson(u), "u.json", warnings);
+    EXPECT_TRUE(warnings.empty());
+    EXPECT_EQ(back.windowWidth, 1600);
+    EXPECT_EQ(back.windowHeight, 900);
+    EXPECT_EQ(back.recentFiles, u.recentFiles);
+    EXPECT_EQ(back.panelsOpen, u.panelsOpen);
+    EXPECT_EQ(back.windowPreset, "liver");
+    EXPECT_EQ(back.lastSessionDir, "/tmp/s");
+
+    warnings.clear();
+    const UserSettings bad = parseUserSettings(
+        R"({"window_width": "wide", "window_height": 700, "recent_files": [1, 2],
+            "panels_open": {"Context": 3}, "window_preset": 5, "zoom": 2})",
+        "u.json", warnings);
+    EXPECT_EQ(bad.windowWidth, 1280);  // default kept
+    EXPECT_EQ(bad.windowHeight, 700);
+    EXPECT_TRUE(bad.recentFiles.empty());
+    EXPECT_TRUE(bad.panelsOpen.empty());
+    EXPECT_EQ(bad.windowPreset, "");
+    EXPECT_EQ(warnings.size(), 5u);  // four bad fields and one unknown key
+    EXPECT_THROW(parseUserSettings("{not json", "u.json", warnings), IoError);
+    EXPECT_THROW(parseUserSettings("[1, 2]", "u.json", warnings), IoError);
+}
+
 }  // namespace
 }  // namespace focal::io

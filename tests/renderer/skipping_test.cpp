@@ -7,6 +7,7 @@
 #include <limits>
 #include <vector>
 
+#include "renderer/simd/chunk_sampler.h"
 #include "renderer/synthetic/analytic_volumes.h"
 #include "renderer/synthetic/phantom.h"
 #include "tests/renderer/render_scene.h"
@@ -28,6 +29,44 @@ Scene makePhantomScene() {
     sc.prepare(all, true);
     sc.camera = anchorCamera(sc.volume->centreWorld(), sc.volume->boundingRadiusMm());
     return sc;
+}
+
+// The chunked SIMD sampling (simd/chunk_sampler) changes no bit of any mode's picture, with and
+// without skipping, shading, a ghosted front and soft or hard masks.
+TEST(Skipping, SimdChunksEqualTheScalarPathBitForBit) {
+    if (!kernel::chunkSimdAvailable()) {
+        GTEST_SKIP() << "SKIPPED: this CPU has no AVX-512; only the scalar path runs here";
+    }
+    const Scene sc = makePhantomScene();
+    const FocalShape sphere(
+        Pose{sc.volume->centreWorld() + dvec3(-25.0, 0.0, 10.0), {1, 0, 0, 0}, dvec3(50.0)},
+        Sphere{});
+    for (ContextMode mode :
+         {ContextMode::Boundary, ContextMode::Dmip, ContextMode::Iso, ContextMode::Dvr}) {
+        for (int variant = 0; variant < 4; ++variant) {
+            RenderSettings s;
+            s.context.mode = mode;
+            s.context.shading = variant == 1;
+            s.focal.shading = variant == 2;
+            s.context.boundary.softMask = variant == 3;
+            s.context.front = variant == 2 ? FrontTreatment::Ghost : FrontTreatment::Auto;
+            s.skip.bricks = variant != 3;
+            s.sampling.stepMm = 0.6f;
+            RenderInputs in = sc.inputs();
+            in.focalShape = &sphere;
+            CpuRenderer r;
+            Image simd(48, 48), scalar(48, 48);
+            FrameStats a, b;
+            kernel::setChunkSimdEnabled(true);
+            r.render(in, s, simd, a);
+            kernel::setChunkSimdEnabled(false);
+            r.render(in, s, scalar, b);
+            kernel::setChunkSimdEnabled(true);
+            EXPECT_TRUE(test::bitIdentical(simd, scalar))
+                << toString(mode) << " variant " << variant;
+            EXPECT_EQ(a.counters.cellsSampled, b.counters.cellsSampled);
+        }
+    }
 }
 
 TEST(Skipping, OnEqualsOffBitForBitInEveryMode) {

@@ -1,0 +1,34 @@
+// The comparison behind `focal compare` and the workbench's A/B view (issue 6 item 6): render a
+// preset on a volume as `focal render` does, and compare two images (METHOD §4 metrics: RMSE, max
+// |error|, PSNR, SSIM over covered pixels) with the signed and the viewable difference.
+#pragma once
+
+#include "io/preset_io.h"
+#include "renderer/frame_stats.h"
+#include "renderer/image.h"
+#include "renderer/image_metrics.h"
+#include "renderer/progress.h"
+#include "renderer/volume.h"
+
+namespace focal::cli {
+
+struct RenderedPreset {
+    Image image;
+    double medianMs = 0.0;  // median render() time of `repeat` frames
+    FrameStats stats;       // of the last frame
+};
+
+// `preset` on `volume` at width x height through PresetScene + CpuRenderer (`focal render`).
+RenderedPreset renderPresetImage(const io::Preset& preset, const VolumePtr& volume,
+                                 const Volume* labels, int width, int height, int repeat = 1,
+                                 const ProgressCallback& progress = {});
+
+struct Comparison {
+    ImageMetrics metrics;
+    Image signedDiff;  // a - b per channel
+    Image visual;      // differenceVisual(a, b, gain)
+};
+// Throws std::invalid_argument when the sizes differ.
+Comparison compareRenders(const Image& a, const Image& b, float gain);
+
+}  // namespace focal::cli

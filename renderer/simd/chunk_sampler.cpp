@@ -1,0 +1,569 @@
+// sampleChunk: the AVX-512 path (GCC target attribute, chosen at run time) and its scalar twin.
+// Both evaluate exactly the operations of RayKernel::at and VoxelSampler in the same order with
+// no FMA contraction (-ffp-contract=off for the renderer), so the lanes equal the scalar code.
+#include "renderer/simd/chunk_sampler.h"
+
+#include <atomic>
+#include <bit>
+#include <cmath>
+#include <limits>
+
+#include "renderer/compositing.h"
+#include "renderer/shading.h"
+
+#if defined(__x86_64__) && defined(__GNUC__)
+// GCC 12's AVX-512 headers start some intrinsics from _mm512_undefined_*(), which -Wuninitialized
+// reports at every call once inlined (a known false positive); nothing here is uninitialised.
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#include <immintrin.h>
+#define FOCAL_HAVE_AVX512_PATH 1
+#endif
+
+namespace focal::kernel {
+namespace {
+
+inline float clampOrZero(float x, float hi) {
+    return !(x >= 0.0f) ? 0.0f : (x > hi ? hi : x);
+}
+
+inline float lerpF(float a, float b, float t) {
+    return a + t * (b - a);
+}
+
+// TfLut::lookup and the cell loop's opacity, lane i; Mixed cells are flagged, not evaluated.
+// FeatureVolumes::gradientAt: corners as the value sampler's, corner = float(q) * scale.
+glm::vec3 gradientScalar(const ChunkRay& r, const ChunkClassify& c, float x, float y, float z) {
+    const float p[3] = {x, y, z};
+    const float hi[3] = {r.hx, r.hy, r.hz};
+    const int n[3] = {r.nx, r.ny, r.nz};
+    const std::ptrdiff_t stride[3] = {1, r.sy, r.sz};
+    std::ptrdiff_t base = 0;
+    std::ptrdiff_t d[3];
+    float f[3];
+    for (int a = 0; a < 3; ++a) {
+        const float cl = clampOrZero(p[a], hi[a]);
+        const float fl = std::floor(cl);
+        const int ic = static_cast<int>(fl);
+        f[a] = cl - fl;
+        base += static_cast<std::ptrdiff_t>(ic) * stride[a];
+        d[a] = ic + 1 < n[a] ? stride[a] : 0;
+    }
+    glm::vec3 out;
+    for (int ch = 0; ch < 3; ++ch) {
+        auto at = [&](std::ptrdiff_t o) {
+            return static_cast<float>(c.gradient[3 * (base + o) + ch]) * c.gradScale;
+        };
+        const float c00 = lerpF(at(0), at(d[0]), f[0]);
+        const float c10 = lerpF(at(d[1]), at(d[0] + d[1]), f[0]);
+        const float c01 = lerpF(at(d[2]), at(d[0] + d[2]), f[0]);
+        const float c11 = lerpF(at(d[1] + d[2]), at(d[0] + d[1] + d[2]), f[0]);
+        out[ch] = lerpF(lerpF(c00, c10, f[1]), lerpF(c01, c11, f[1]), f[2]);
+    }
+    return out;
+}
+
+void classifyScalar(const ChunkRay& ray, const ChunkClassify& c, int i, ChunkSamples& out) {
+    const TfLut::Tables& lut = c.lut;
+    const float v = out.value[i];
+    const float t = (v - lut.lo) * lut.invStep;
+    float rgba[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+    if (!(t > 0.0f)) {
+        if (t <= 0.0f) {
+            for (int ch = 0; ch < 4; ++ch) {
+                rgba[ch] = lut.entries[ch];
+            }
+        }
+    } else if (!(t < lut.cellsF)) {
+        const auto last = static_cast<std::size_t>(lut.cellsF) * 4;
+        for (int ch = 0; ch < 4; ++ch) {
+            rgba[ch] = lut.entries[last + static_cast<std::size_t>(ch)];
+        }
+    } else {
+        const auto cell = static_cast<std::size_t>(t);
+        const std::int32_t state = lut.state[cell];
+        if (state == static_cast<std::int32_t>(TfLut::CellState::Mixed)) {
+            out.exact |= 1u << static_cast<unsigned>(i);
+            return;
+        }
+        if (state == static_cast<std::int32_t>(TfLut::CellState::Positive)) {
+            const float f = t - static_cast<float>(cell);
+            const float* a = lut.entries + 4 * cell;
+            for (int ch = 0; ch < 4; ++ch) {
+                rgba[ch] = a[ch] + f * (a[ch + 4] - a[ch]);
+            }
+        }
+    }
+    out.red[i] = rgba[0];
+    out.green[i] = rgba[1];
+    out.blue[i] = rgba[2];
+    out.opacity[i] = rgba[3];
+    if (!(rgba[3] > 0.0f)) {
+        out.alpha[i] = 0.0f;
+        return;
+    }
+    float ap = rgba[3] * c.opacityFactor;
+    if (c.gradient != nullptr) {
+        const glm::vec3 g = gradientScalar(ray, c, out.px[i], out.py[i], out.pz[i]);
+        out.gx[i] = g.x;
+        out.gy[i] = g.y;
+        out.gz[i] = g.z;
+        if (c.silhouette) {
+            ap = ap * silhouetteTerm(g, glm::vec3(c.viewX, c.viewY, c.viewZ), c.kn, c.ks,
+                                     static_cast<float>(c.exponent), c.gradEps);
+        }
+    }
+    ap = !(ap >= 0.0f) ? 0.0f : (ap > 1.0f ? 1.0f : ap);
+    out.alpha[i] = fastCorrectOpacity(ap, c.cellOverHRef);
+}
+
+// Lane i of the scalar twin: position, hard mask, value, candidate bit, classification.
+void sampleLane(const ChunkRay& r, std::int64_t k0, int i, float valueLo, float valueHi,
+                const ChunkClassify* classify, ChunkSamples& out) {
+    const double mid = (static_cast<double>(k0 + i) + 0.5 + r.jitter) * r.stepMm;
+    const auto t = static_cast<float>(mid);
+    const float p[3] = {r.ox + t * r.dx, r.oy + t * r.dy, r.oz + t * r.dz};
+    const float hi[3] = {r.hx, r.hy, r.hz};
+    const int n[3] = {r.nx, r.ny, r.nz};
+    const std::ptrdiff_t stride[3] = {1, r.sy, r.sz};
+    out.px[i] = p[0];
+    out.py[i] = p[1];
+    out.pz[i] = p[2];
+    if (r.mask != nullptr) {
+        std::ptrdiff_t m = 0;
+        for (int a = 0; a < 3; ++a) {
+            const float c = clampOrZero(p[a], hi[a]);
+            m += static_cast<std::ptrdiff_t>(static_cast<int>(c + 0.5f)) * stride[a];
+        }
+        if (r.mask[m] == 0) {
+            return;  // not a candidate; its value is not needed
+        }
+    }
+    std::ptrdiff_t base = 0;
+    std::ptrdiff_t d[3];
+    float f[3];
+    for (int a = 0; a < 3; ++a) {
+        const float c = clampOrZero(p[a], hi[a]);
+        const float fl = std::floor(c);
+        const int ic = static_cast<int>(fl);
+        f[a] = c - fl;
+        base += static_cast<std::ptrdiff_t>(ic) * stride[a];
+        d[a] = ic + 1 < n[a] ? stride[a] : 0;
+    }
+    const std::int16_t* b = r.data + base;
+    auto at = [b](std::ptrdiff_t o) { return static_cast<float>(b[o]); };
+    const float c00 = lerpF(at(0), at(d[0]), f[0]);
+    const float c10 = lerpF(at(d[1]), at(d[0] + d[1]), f[0]);
+    const float c01 = lerpF(at(d[2]), at(d[0] + d[2]), f[0]);
+    const float c11 = lerpF(at(d[1] + d[2]), at(d[0] + d[1] + d[2]), f[0]);
+    const float c0 = lerpF(c00, c10, f[1]);
+    const float c1 = lerpF(c01, c11, f[1]);
+    const float v = lerpF(c0, c1, f[2]);
+    out.value[i] = v;
+    if (v >= valueLo && v <= valueHi) {
+        out.candidates |= 1u << static_cast<unsigned>(i);
+        if (classify != nullptr) {
+            classifyScalar(r, *classify, i, out);
+        }
+    }
+}
+
+void sampleScalar(const ChunkRay& r, std::int64_t k0, int count, float valueLo, float valueHi,
+                  const ChunkClassify* classify, ChunkSamples& out) {
+    out.exact = 0;
+    out.candidates = 0;
+    for (int i = 0; i < count; ++i) {
+        sampleLane(r, k0, i, valueLo, valueHi, classify, out);
+    }
+}
+
+// Below this many live lanes the gathers (slow on CPUs with the gather-data-sampling microcode
+// fix) cost more than the scalar twin lane by lane, which gives the same bits.
+constexpr int kMinGatherLanes = 4;
+
+#ifdef FOCAL_HAVE_AVX512_PATH
+
+struct AxisLanes {
+    __m512 f;        // fraction
+    __m512i index;   // floor, as int32
+    __mmask16 next;  // i + 1 < n
+};
+
+__attribute__((target("avx512f"))) inline AxisLanes axisLanes(__m512 x, float hi, int n) {
+    const __m512 zero = _mm512_setzero_ps();
+    const __m512 vhi = _mm512_set1_ps(hi);
+    const __mmask16 ge0 = _mm512_cmp_ps_mask(x, zero, _CMP_GE_OQ);  // NaN: false -> 0
+    const __mmask16 gtHi = _mm512_cmp_ps_mask(x, vhi, _CMP_GT_OQ);
+    __m512 c = _mm512_mask_blend_ps(gtHi, x, vhi);
+    c = _mm512_mask_blend_ps(ge0, zero, c);
+    const __m512 fl = _mm512_roundscale_ps(c, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
+    AxisLanes a;
+    a.index = _mm512_cvttps_epi32(fl);
+    a.f = _mm512_sub_ps(c, fl);
+    a.next = _mm512_cmp_epi32_mask(_mm512_add_epi32(a.index, _mm512_set1_epi32(1)),
+                                   _mm512_set1_epi32(n), _MM_CMPINT_LT);
+    return a;
+}
+
+__attribute__((target("avx512f"))) inline __m512 lerpLanes(__m512 a, __m512 b, __m512 t) {
+    return _mm512_add_ps(a, _mm512_mul_ps(t, _mm512_sub_ps(b, a)));
+}
+
+// The voxel pair (x, x + dx) at linear index idx: one 32-bit gather reads voxels idx and idx + 1;
+// where there is no x neighbour (dx = 0) it reads idx - 1 and idx and uses the high half twice, so
+// no lane reads past the row (nx >= 2).
+__attribute__((target("avx512f"))) inline void pairLanes(const std::int16_t* data, __m512i idx,
+                                                         __mmask16 nextX, __mmask16 live,
+                                                         __m512& lo, __m512& hi) {
+    const __m512i shifted =
+        _mm512_mask_sub_epi32(idx, static_cast<__mmask16>(~nextX), idx, _mm512_set1_epi32(1));
+    const __m512i w = _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), live, shifted, data, 2);
+    const __m512i low = _mm512_srai_epi32(_mm512_slli_epi32(w, 16), 16);
+    const __m512i high = _mm512_srai_epi32(w, 16);
+    lo = _mm512_cvtepi32_ps(_mm512_mask_blend_epi32(nextX, high, low));
+    hi = _mm512_cvtepi32_ps(high);
+}
+
+// ((k + i) + 1/2 + j) * h, in RayLattice's order of operations.
+__attribute__((target("avx512f"))) inline __m512d midLanes(__m512d k, __m512d iota, __m512d half,
+                                                           __m512d jitter, __m512d h) {
+    return _mm512_mul_pd(_mm512_add_pd(_mm512_add_pd(_mm512_add_pd(k, iota), half), jitter), h);
+}
+
+// Nearest index on one axis: clamp as axisLanes, then int(c + 0.5).
+__attribute__((target("avx512f"))) inline __m512i nearestLanes(__m512 x, float hi) {
+    const __m512 zero = _mm512_setzero_ps();
+    const __m512 vhi = _mm512_set1_ps(hi);
+    __m512 c = _mm512_mask_blend_ps(_mm512_cmp_ps_mask(x, vhi, _CMP_GT_OQ), x, vhi);
+    c = _mm512_mask_blend_ps(_mm512_cmp_ps_mask(x, zero, _CMP_GE_OQ), zero, c);
+    return _mm512_cvttps_epi32(_mm512_add_ps(c, _mm512_set1_ps(0.5f)));
+}
+
+// Lanes whose nearest mask voxel is set. A 32-bit gather at max(idx - 3, 0) holds byte idx
+// without reading past the end of the mask.
+__attribute__((target("avx512f"))) inline __mmask16 nearestMaskLanes(const ChunkRay& r, __m512 px,
+                                                                     __m512 py, __m512 pz,
+                                                                     __mmask16 live) {
+    const __m512i idx = _mm512_add_epi32(
+        nearestLanes(px, r.hx),
+        _mm512_add_epi32(
+            _mm512_mullo_epi32(nearestLanes(py, r.hy), _mm512_set1_epi32(static_cast<int>(r.sy))),
+            _mm512_mullo_epi32(nearestLanes(pz, r.hz), _mm512_set1_epi32(static_cast<int>(r.sz)))));
+    const __m512i at =
+        _mm512_max_epi32(_mm512_sub_epi32(idx, _mm512_set1_epi32(3)), _mm512_setzero_si512());
+    const __m512i w = _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), live, at, r.mask, 1);
+    const __m512i shift = _mm512_slli_epi32(_mm512_sub_epi32(idx, at), 3);
+    const __m512i byte = _mm512_and_si512(_mm512_srlv_epi32(w, shift), _mm512_set1_epi32(0xff));
+    return _mm512_mask_test_epi32_mask(live, byte, byte);
+}
+
+// log2Series and exp2Series of compositing.h, operation for operation.
+__attribute__((target("avx512f"))) inline __m512 log2Lanes(__m512 x) {
+    const __m512i bits = _mm512_castps_si512(x);
+    __m512i e = _mm512_sub_epi32(_mm512_srli_epi32(bits, 23), _mm512_set1_epi32(127));
+    __m512 m = _mm512_castsi512_ps(_mm512_or_si512(
+        _mm512_and_si512(bits, _mm512_set1_epi32(0x007fffff)), _mm512_set1_epi32(0x3f800000)));
+    const __mmask16 big = _mm512_cmp_ps_mask(m, _mm512_set1_ps(1.41421356f), _CMP_GT_OQ);
+    m = _mm512_mask_mul_ps(m, big, m, _mm512_set1_ps(0.5f));
+    e = _mm512_mask_add_epi32(e, big, e, _mm512_set1_epi32(1));
+    const __m512 one = _mm512_set1_ps(1.0f);
+    const __m512 s = _mm512_div_ps(_mm512_sub_ps(m, one), _mm512_add_ps(m, one));
+    const __m512 s2 = _mm512_mul_ps(s, s);
+    __m512 p = _mm512_set1_ps(1.0f / 9.0f);
+    p = _mm512_add_ps(_mm512_mul_ps(p, s2), _mm512_set1_ps(1.0f / 7.0f));
+    p = _mm512_add_ps(_mm512_mul_ps(p, s2), _mm512_set1_ps(1.0f / 5.0f));
+    p = _mm512_add_ps(_mm512_mul_ps(p, s2), _mm512_set1_ps(1.0f / 3.0f));
+    p = _mm512_add_ps(_mm512_mul_ps(p, s2), one);
+    const __m512 ln = _mm512_mul_ps(_mm512_mul_ps(_mm512_set1_ps(2.0f), s), p);
+    return _mm512_add_ps(_mm512_mul_ps(ln, _mm512_set1_ps(1.44269504f)), _mm512_cvtepi32_ps(e));
+}
+
+__attribute__((target("avx512f"))) inline __m512 exp2Lanes(__m512 z) {
+    const __m512 lowest = _mm512_set1_ps(-126.0f);
+    z = _mm512_mask_blend_ps(_mm512_cmp_ps_mask(z, lowest, _CMP_LT_OQ), z, lowest);
+    const __m512 n = _mm512_roundscale_ps(_mm512_add_ps(z, _mm512_set1_ps(0.5f)),
+                                          _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
+    const __m512 f = _mm512_sub_ps(z, n);
+    __m512 p = _mm512_set1_ps(kExp2Taylor[6]);
+    for (int i = 5; i >= 0; --i) {
+        p = _mm512_add_ps(_mm512_mul_ps(p, f), _mm512_set1_ps(kExp2Taylor[i]));
+    }
+    const __m512i scale =
+        _mm512_slli_epi32(_mm512_add_epi32(_mm512_cvttps_epi32(n), _mm512_set1_epi32(127)), 23);
+    return _mm512_mul_ps(p, _mm512_castsi512_ps(scale));
+}
+
+// fastCorrectOpacity lane by lane (r is the same for all lanes).
+__attribute__((target("avx512f"))) inline __m512 correctLanes(__m512 a, float r) {
+    const __m512 zero = _mm512_setzero_ps();
+    if (!(r > 0.0f)) {
+        return zero;
+    }
+    const __mmask16 positive = _mm512_cmp_ps_mask(a, zero, _CMP_GT_OQ);
+    const __m512 top = _mm512_set1_ps(0.99999994f);
+    a = _mm512_mask_blend_ps(_mm512_cmp_ps_mask(a, top, _CMP_LT_OQ), top, a);
+    const __m512 one = _mm512_set1_ps(1.0f);
+    const __m512 vr = _mm512_set1_ps(r);
+    __m512 v = _mm512_sub_ps(one, exp2Lanes(_mm512_mul_ps(vr, log2Lanes(_mm512_sub_ps(one, a)))));
+    v = _mm512_mask_blend_ps(_mm512_cmp_ps_mask(v, zero, _CMP_LT_OQ), v, zero);
+    v = _mm512_mask_blend_ps(_mm512_cmp_ps_mask(v, one, _CMP_GT_OQ), v, one);
+    if (r <= 4.0f) {
+        const float c1 = r;
+        const float c2 = c1 * (1.0f - r) * 0.5f;
+        const float c3 = c2 * (2.0f - r) * (1.0f / 3.0f);
+        const float c4 = c3 * (3.0f - r) * 0.25f;
+        __m512 q = _mm512_add_ps(_mm512_set1_ps(c3), _mm512_mul_ps(a, _mm512_set1_ps(c4)));
+        q = _mm512_add_ps(_mm512_set1_ps(c2), _mm512_mul_ps(a, q));
+        q = _mm512_add_ps(_mm512_set1_ps(c1), _mm512_mul_ps(a, q));
+        q = _mm512_mul_ps(a, q);
+        const __mmask16 small = _mm512_cmp_ps_mask(a, _mm512_set1_ps(0.015625f), _CMP_LT_OQ);
+        v = _mm512_mask_blend_ps(small, v, q);
+    }
+    return _mm512_maskz_mov_ps(positive, v);
+}
+
+// One gradient component's corner pair, as pairLanes but from int16 triplets: the 32-bit word
+// at triplet idx, component ch (ch < 2: low half; ch == 2: the high half of the word at ch 1).
+__attribute__((target("avx512f"))) inline __m512 gradCorner(const ChunkClassify& c, __m512i idx,
+                                                            int ch, __mmask16 lanes) {
+    const __m512i byteOffset = _mm512_add_epi32(_mm512_mullo_epi32(idx, _mm512_set1_epi32(6)),
+                                                _mm512_set1_epi32(2 * (ch < 2 ? ch : 1)));
+    const __m512i w =
+        _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), lanes, byteOffset, c.gradient, 1);
+    const __m512i q =
+        ch < 2 ? _mm512_srai_epi32(_mm512_slli_epi32(w, 16), 16) : _mm512_srai_epi32(w, 16);
+    return _mm512_mul_ps(_mm512_cvtepi32_ps(q), _mm512_set1_ps(c.gradScale));
+}
+
+// gradientScalar lane by lane.
+__attribute__((target("avx512f"))) inline void gradientLanes(
+    const ChunkClassify& c, const AxisLanes& ax, const AxisLanes& ay, const AxisLanes& az,
+    __m512i base, __m512i dy, __m512i dz, __mmask16 lanes, __m512 g[3]) {
+    const __m512i dx = _mm512_maskz_mov_epi32(ax.next, _mm512_set1_epi32(1));
+    const __m512i corner[4] = {base, _mm512_add_epi32(base, dy), _mm512_add_epi32(base, dz),
+                               _mm512_add_epi32(base, _mm512_add_epi32(dy, dz))};
+    for (int ch = 0; ch < 3; ++ch) {
+        __m512 e[4];
+        for (int k = 0; k < 4; ++k) {
+            const __m512 a = gradCorner(c, corner[k], ch, lanes);
+            const __m512 b = gradCorner(c, _mm512_add_epi32(corner[k], dx), ch, lanes);
+            e[k] = lerpLanes(a, b, ax.f);
+        }
+        g[ch] = lerpLanes(lerpLanes(e[0], e[1], ay.f), lerpLanes(e[2], e[3], ay.f), az.f);
+    }
+}
+
+// silhouetteTerm lane by lane (powUnit by repeated squaring: the exponent is an integer).
+__attribute__((target("avx512f"))) inline __m512 silhouetteLanes(const ChunkClassify& c,
+                                                                 const __m512 g[3]) {
+    const __m512 zero = _mm512_setzero_ps();
+    const __m512 one = _mm512_set1_ps(1.0f);
+    const __m512 dot =
+        _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(g[0], g[0]), _mm512_mul_ps(g[1], g[1])),
+                      _mm512_mul_ps(g[2], g[2]));
+    const __m512 len = _mm512_sqrt_ps(dot);
+    const __mmask16 ok = static_cast<__mmask16>(
+        _mm512_cmp_ps_mask(len, _mm512_set1_ps(c.gradEps), _CMP_GE_OQ) &
+        _mm512_cmp_ps_mask(len, zero, _CMP_GT_OQ) &
+        _mm512_cmp_ps_mask(len, _mm512_set1_ps(std::numeric_limits<float>::max()), _CMP_LE_OQ));
+    const __m512 gv = _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(g[0], _mm512_set1_ps(c.viewX)),
+                                                  _mm512_mul_ps(g[1], _mm512_set1_ps(c.viewY))),
+                                    _mm512_mul_ps(g[2], _mm512_set1_ps(c.viewZ)));
+    __m512 cs = _mm512_abs_ps(_mm512_div_ps(gv, len));
+    cs = _mm512_mask_blend_ps(_mm512_cmp_ps_mask(cs, one, _CMP_GT_OQ), cs, one);
+    cs = _mm512_maskz_mov_ps(_mm512_cmp_ps_mask(cs, zero, _CMP_GE_OQ), cs);
+    const __m512 base = _mm512_sub_ps(one, cs);
+    __m512 result = one;
+    __m512 b = base;
+    for (auto e = static_cast<unsigned>(c.exponent); e != 0u; e >>= 1u) {
+        if ((e & 1u) != 0u) {
+            result = _mm512_mul_ps(result, b);
+        }
+        b = _mm512_mul_ps(b, b);
+    }
+    const __m512 s =
+        _mm512_add_ps(_mm512_set1_ps(c.kn), _mm512_mul_ps(_mm512_set1_ps(c.ks), result));
+    return _mm512_mask_blend_ps(ok, _mm512_set1_ps(c.kn), s);
+}
+
+__attribute__((target("avx512f"))) void classifyLanes(const ChunkClassify& c, __m512 v,
+                                                      __mmask16 lanes, const AxisLanes& ax,
+                                                      const AxisLanes& ay, const AxisLanes& az,
+                                                      __m512i base, __m512i dy, __m512i dz,
+                                                      ChunkSamples& out) {
+    const TfLut::Tables& lut = c.lut;
+    const __m512 zero = _mm512_setzero_ps();
+    const __m512 t =
+        _mm512_mul_ps(_mm512_sub_ps(v, _mm512_set1_ps(lut.lo)), _mm512_set1_ps(lut.invStep));
+    const __mmask16 low = static_cast<__mmask16>(lanes & ~_mm512_cmp_ps_mask(t, zero, _CMP_GT_OQ));
+    const __mmask16 high = static_cast<__mmask16>(
+        lanes & ~low & ~_mm512_cmp_ps_mask(t, _mm512_set1_ps(lut.cellsF), _CMP_LT_OQ));
+    const __mmask16 inside = static_cast<__mmask16>(lanes & ~low & ~high);
+    const __m512i cell = _mm512_maskz_cvttps_epi32(inside, t);
+    const __m512i state =
+        _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), inside, cell, lut.state, 4);
+    const __mmask16 positive = _mm512_mask_cmpeq_epi32_mask(
+        inside, state, _mm512_set1_epi32(static_cast<int>(TfLut::CellState::Positive)));
+    const __mmask16 mixed = _mm512_mask_cmpeq_epi32_mask(
+        inside, state, _mm512_set1_epi32(static_cast<int>(TfLut::CellState::Mixed)));
+    const __m512 f = _mm512_sub_ps(t, _mm512_cvtepi32_ps(cell));
+    const __m512i lutBase = _mm512_slli_epi32(cell, 2);
+    const auto lastEntry = static_cast<std::size_t>(lut.cellsF) * 4;
+    __m512 rgba[4];
+    for (int ch = 0; ch < 4; ++ch) {
+        const __m512i ia = _mm512_add_epi32(lutBase, _mm512_set1_epi32(ch));
+        const __m512 a = _mm512_mask_i32gather_ps(zero, positive, ia, lut.entries, 4);
+        const __m512 b = _mm512_mask_i32gather_ps(
+            zero, positive, _mm512_add_epi32(ia, _mm512_set1_epi32(4)), lut.entries, 4);
+        __m512 x = _mm512_maskz_mov_ps(positive, lerpLanes(a, b, f));
+        x = _mm512_mask_mov_ps(x, low, _mm512_set1_ps(lut.entries[ch]));
+        x = _mm512_mask_mov_ps(
+            x, high, _mm512_set1_ps(lut.entries[lastEntry + static_cast<std::size_t>(ch)]));
+        rgba[ch] = x;
+    }
+    _mm512_storeu_ps(out.red, rgba[0]);
+    _mm512_storeu_ps(out.green, rgba[1]);
+    _mm512_storeu_ps(out.blue, rgba[2]);
+    _mm512_storeu_ps(out.opacity, rgba[3]);
+    const __mmask16 visible = _mm512_cmp_ps_mask(rgba[3], zero, _CMP_GT_OQ);
+    __m512 ap = _mm512_mul_ps(rgba[3], _mm512_set1_ps(c.opacityFactor));
+    if (c.gradient != nullptr) {
+        __m512 g[3];
+        gradientLanes(c, ax, ay, az, base, dy, dz, static_cast<__mmask16>(visible & lanes), g);
+        _mm512_storeu_ps(out.gx, g[0]);
+        _mm512_storeu_ps(out.gy, g[1]);
+        _mm512_storeu_ps(out.gz, g[2]);
+        if (c.silhouette) {
+            ap = _mm512_mul_ps(ap, silhouetteLanes(c, g));
+        }
+    }
+    const __m512 one = _mm512_set1_ps(1.0f);
+    ap = _mm512_maskz_mov_ps(_mm512_cmp_ps_mask(ap, zero, _CMP_GE_OQ), ap);
+    ap = _mm512_mask_blend_ps(_mm512_cmp_ps_mask(ap, one, _CMP_GT_OQ), ap, one);
+    _mm512_storeu_ps(out.alpha, _mm512_maskz_mov_ps(visible, correctLanes(ap, c.cellOverHRef)));
+    out.exact = mixed;
+}
+
+__attribute__((target("avx512f"))) void sampleAvx512(const ChunkRay& r, std::int64_t k0, int count,
+                                                     float valueLo, float valueHi,
+                                                     const ChunkClassify* classify,
+                                                     ChunkSamples& out) {
+    const __mmask16 live = count >= kChunkCells
+                               ? static_cast<__mmask16>(0xFFFF)
+                               : static_cast<__mmask16>((1u << static_cast<unsigned>(count)) - 1u);
+    const __m512d kd = _mm512_set1_pd(static_cast<double>(k0));
+    const __m512d half = _mm512_set1_pd(0.5);
+    const __m512d jit = _mm512_set1_pd(r.jitter);
+    const __m512d h = _mm512_set1_pd(r.stepMm);
+    const __m512d iotaLo = _mm512_set_pd(7, 6, 5, 4, 3, 2, 1, 0);
+    const __m512d iotaHi = _mm512_set_pd(15, 14, 13, 12, 11, 10, 9, 8);
+    const __m256 tLo = _mm512_cvtpd_ps(midLanes(kd, iotaLo, half, jit, h));
+    const __m256 tHi = _mm512_cvtpd_ps(midLanes(kd, iotaHi, half, jit, h));
+    const __m512 t = _mm512_castpd_ps(_mm512_insertf64x4(
+        _mm512_castpd256_pd512(_mm256_castps_pd(tLo)), _mm256_castps_pd(tHi), 1));
+    const __m512 px = _mm512_add_ps(_mm512_set1_ps(r.ox), _mm512_mul_ps(t, _mm512_set1_ps(r.dx)));
+    const __m512 py = _mm512_add_ps(_mm512_set1_ps(r.oy), _mm512_mul_ps(t, _mm512_set1_ps(r.dy)));
+    const __m512 pz = _mm512_add_ps(_mm512_set1_ps(r.oz), _mm512_mul_ps(t, _mm512_set1_ps(r.dz)));
+    __mmask16 lanes = live;
+    if (r.mask != nullptr) {
+        lanes = static_cast<__mmask16>(lanes & nearestMaskLanes(r, px, py, pz, live));
+    }
+    if (std::popcount(static_cast<unsigned>(lanes)) < kMinGatherLanes) {
+        _mm512_mask_storeu_ps(out.px, live, px);
+        _mm512_mask_storeu_ps(out.py, live, py);
+        _mm512_mask_storeu_ps(out.pz, live, pz);
+        out.candidates = 0;
+        out.exact = 0;
+        for (unsigned m = lanes; m != 0; m &= m - 1) {
+            sampleLane(r, k0, std::countr_zero(m), valueLo, valueHi, classify, out);
+        }
+        return;
+    }
+    const AxisLanes ax = axisLanes(px, r.hx, r.nx);
+    const AxisLanes ay = axisLanes(py, r.hy, r.ny);
+    const AxisLanes az = axisLanes(pz, r.hz, r.nz);
+    const auto sy = static_cast<int>(r.sy);
+    const auto sz = static_cast<int>(r.sz);
+    const __m512i base = _mm512_add_epi32(
+        ax.index, _mm512_add_epi32(_mm512_mullo_epi32(ay.index, _mm512_set1_epi32(sy)),
+                                   _mm512_mullo_epi32(az.index, _mm512_set1_epi32(sz))));
+    const __m512i dy = _mm512_maskz_mov_epi32(ay.next, _mm512_set1_epi32(sy));
+    const __m512i dz = _mm512_maskz_mov_epi32(az.next, _mm512_set1_epi32(sz));
+    __m512 v000, v100, v010, v110, v001, v101, v011, v111;
+    pairLanes(r.data, base, ax.next, lanes, v000, v100);
+    pairLanes(r.data, _mm512_add_epi32(base, dy), ax.next, lanes, v010, v110);
+    pairLanes(r.data, _mm512_add_epi32(base, dz), ax.next, lanes, v001, v101);
+    pairLanes(r.data, _mm512_add_epi32(base, _mm512_add_epi32(dy, dz)), ax.next, lanes, v011, v111);
+    const __m512 c00 = lerpLanes(v000, v100, ax.f);
+    const __m512 c10 = lerpLanes(v010, v110, ax.f);
+    const __m512 c01 = lerpLanes(v001, v101, ax.f);
+    const __m512 c11 = lerpLanes(v011, v111, ax.f);
+    const __m512 c0 = lerpLanes(c00, c10, ay.f);
+    const __m512 c1 = lerpLanes(c01, c11, ay.f);
+    _mm512_mask_storeu_ps(out.px, live, px);
+    _mm512_mask_storeu_ps(out.py, live, py);
+    _mm512_mask_storeu_ps(out.pz, live, pz);
+    const __m512 v = lerpLanes(c0, c1, az.f);
+    _mm512_mask_storeu_ps(out.value, live, v);
+    const __mmask16 lo = _mm512_mask_cmp_ps_mask(lanes, v, _mm512_set1_ps(valueLo), _CMP_GE_OQ);
+    out.candidates = _mm512_mask_cmp_ps_mask(lo, v, _mm512_set1_ps(valueHi), _CMP_LE_OQ);
+    out.exact = 0;
+    if (classify != nullptr && out.candidates != 0) {
+        if (std::popcount(out.candidates) < kMinGatherLanes) {
+            for (std::uint32_t m = out.candidates; m != 0; m &= m - 1) {
+                classifyScalar(r, *classify, std::countr_zero(m), out);
+            }
+        } else {
+            classifyLanes(*classify, v, static_cast<__mmask16>(out.candidates), ax, ay, az, base,
+                          dy, dz, out);
+        }
+    }
+}
+
+bool detectAvx512() {
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("avx512f") != 0;
+}
+
+#else
+
+bool detectAvx512() {
+    return false;
+}
+
+#endif
+
+const bool kSimdAvailable = detectAvx512();
+std::atomic<bool> g_simdEnabled{kSimdAvailable};
+
+}  // namespace
+
+void sampleChunk(const ChunkRay& ray, std::int64_t k0, int count, float valueLo, float valueHi,
+                 const ChunkClassify* classify, ChunkSamples& out) {
+#ifdef FOCAL_HAVE_AVX512_PATH
+    // int32 lane indices and exact double(k0) + lane: beyond these the scalar twin is used.
+    constexpr std::int64_t kMaxExactK = std::int64_t{1} << 52;
+    const double voxels = static_cast<double>(ray.sz) * static_cast<double>(ray.nz);
+    const bool gradientFits =
+        classify == nullptr || classify->gradient == nullptr || 6.0 * voxels < 2147483647.0;
+    const bool fits =
+        ray.nx >= 2 && voxels < 2147483647.0 && gradientFits && k0 > -kMaxExactK && k0 < kMaxExactK;
+    if (fits && g_simdEnabled.load(std::memory_order_relaxed)) {
+        sampleAvx512(ray, k0, count, valueLo, valueHi, classify, out);
+        return;
+    }
+#endif
+    sampleScalar(ray, k0, count, valueLo, valueHi, classify, out);
+}
+
+bool chunkSimdAvailable() {
+    return kSimdAvailable;
+}
+bool chunkSimdEnabled() {
+    return g_simdEnabled.load(std::memory_order_relaxed);
+}
+void setChunkSimdEnabled(bool enabled) {
+    g_simdEnabled.store(enabled && kSimdAvailable, std::memory_order_relaxed);
+}
+
+}  // namespace focal::kernel

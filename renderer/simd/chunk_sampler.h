@@ -1,0 +1,80 @@
+// Samples f along a run of interior lattice cells, 16 at a time: positions and trilinear values of
+// int16 volumes (METHOD §0, §1), with AVX-512 when the CPU has it and the same arithmetic in
+// scalar code otherwise, so both give the same bits (tested). Selected once per process.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "renderer/transfer_function.h"
+
+namespace focal::kernel {
+
+constexpr int kChunkCells = 16;
+
+// One ray's view of an int16 volume, as VoxelSampler<int16_t, float> and RayKernel<float> hold it.
+struct ChunkRay {
+    const std::int16_t* data = nullptr;
+    int nx = 1, ny = 1, nz = 1;
+    std::ptrdiff_t sy = 1, sz = 1;
+    float hx = 0, hy = 0, hz = 0;  // n - 1 per axis
+    float ox = 0, oy = 0, oz = 0;  // ray origin, index space
+    float dx = 0, dy = 0, dz = 0;  // ray direction, index units per mm
+    double stepMm = 1.0;           // lattice h
+    double jitter = 0.0;           // lattice j
+    // Optional hard boundary mask of the same grid: a cell whose nearest voxel (round half up,
+    // clamped, as FeatureVolumes::maskNearest) is not a boundary voxel is never a candidate.
+    const std::uint8_t* mask = nullptr;
+};
+
+// For i < count (1 ... kChunkCells): mid_i = (double(k0 + i) + 0.5 + j) * h,
+// p_i = o + float(mid_i) * d and, for cells that pass the mask (all when there is none),
+// value_i = f(p_i), bit for bit as RayKernel::at and VoxelSampler.
+// Optional classification of the candidates, as the `dvr` cell loop does it with no label volume
+// and m = S = 1: (r, g, b, a) = TfLut::lookup(value), alpha = fastCorrectOpacity(clamp(a *
+// opacityFactor, 0, 1), cellOverHRef), 0 where a <= 0. Lanes whose LUT cell is Mixed are left to
+// the scalar code (bit `exact`).
+struct ChunkClassify {
+    TfLut::Tables lut;
+    float opacityFactor = 1.0f;
+    float cellOverHRef = 1.0f;
+    // `boundary`'s silhouette (paper Eq. 2) with an integer exponent: alpha = fastCorrectOpacity(
+    // clamp(a * opacityFactor * S, 0, 1), ...), S = silhouetteTerm(g, view, kn, ks, n, gradEps) of
+    // g = FeatureVolumes::gradientAt(p) (int16 triplets times gradScale), stored in gx, gy, gz.
+    const std::int16_t* gradient = nullptr;  // null: no gradient (and no silhouette)
+    bool silhouette = false;                 // false: S = 1, g only for shading
+    float gradScale = 0.0f;
+    float viewX = 0.0f, viewY = 0.0f, viewZ = 1.0f;
+    float kn = 1.0f, ks = 0.0f, gradEps = 0.0f;
+    int exponent = 0;  // 0 ... 64
+};
+
+// candidates: bit i set when valueLo <= value_i <= valueHi (a NaN value is never a candidate) and
+// the mask, if given, is set at p_i, so
+// a caller whose classification is exactly zero outside that hull can pass over the other cells.
+struct ChunkSamples {
+    float px[kChunkCells];
+    float py[kChunkCells];
+    float pz[kChunkCells];
+    float value[kChunkCells];
+    std::uint32_t candidates = 0;
+    // with a ChunkClassify, for the candidates that are not `exact`:
+    float red[kChunkCells];
+    float green[kChunkCells];
+    float blue[kChunkCells];
+    float opacity[kChunkCells];  // the LUT's alpha per h_ref, before any factor
+    float alpha[kChunkCells];
+    float gx[kChunkCells];  // with a silhouette: the gradient it used
+    float gy[kChunkCells];
+    float gz[kChunkCells];
+    std::uint32_t exact = 0;
+};
+void sampleChunk(const ChunkRay& ray, std::int64_t k0, int count, float valueLo, float valueHi,
+                 const ChunkClassify* classify, ChunkSamples& out);
+
+// Whether sampleChunk runs the AVX-512 code; tests and the bench switch it off to compare.
+bool chunkSimdAvailable();
+bool chunkSimdEnabled();
+void setChunkSimdEnabled(bool enabled);  // no effect when not available
+
+}  // namespace focal::kernel

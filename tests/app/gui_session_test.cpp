@@ -1,0 +1,284 @@
+// Real workbench window under xvfb-run (label gui, issue 6): exported view + session sidecar equal
+// `focal render` bit for bit; A/B metrics equal `focal compare`; turntable; real input via xdotool
+// (orbit drag, context-off checkbox click, Shift+drag of the focal region) checked in screenshots.
+#include <gtest/gtest.h>
+#include <stb_image.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "io/preset_io.h"
+#include "tests/test_util.h"
+
+namespace {
+
+struct Rect {
+    double x = 0, y = 0, w = 0, h = 0;
+};
+
+// The 3D view's panel, the focal bound and the named widgets of a screenshot's layout file.
+struct Layout {
+    Rect view3d;
+    Rect focal;
+    std::map<std::string, Rect> widgets;
+};
+
+Layout readLayout(const std::string& path) {
+    Layout out;
+    std::ifstream in(path);
+    std::string line;
+    while (std::getline(in, line)) {
+        std::istringstream w(line);
+        std::string kind, name, tag;
+        w >> kind;
+        if (kind == "view") {
+            int slice = 0;
+            Rect r;
+            w >> name >> tag >> slice >> tag >> r.x >> r.y >> r.w >> r.h;
+            if (name == "3d") {
+                out.view3d = r;
+            }
+        } else if (kind == "focal-bounds") {
+            w >> out.focal.x >> out.focal.y >> out.focal.w >> out.focal.h;
+        } else if (kind == "widget") {
+            Rect r;
+            w >> name >> r.x >> r.y >> r.w >> r.h;
+            out.widgets[name] = r;
+        }
+    }
+    return out;
+}
+
+struct Png {
+    int w = 0, h = 0;
+    std::vector<unsigned char> rgb;
+    const unsigned char* at(int x, int y) const {
+        return &rgb[(std::size_t(y) * std::size_t(w) + std::size_t(x)) * 3];
+    }
+};
+
+Png readPng(const std::string& path) {
+    Png png;
+    int n = 0;
+    unsigned char* data = stbi_load(path.c_str(), &png.w, &png.h, &n, 3);
+    if (data != nullptr) {
+        png.rgb.assign(data, data + std::size_t(png.w) * std::size_t(png.h) * 3);
+        stbi_image_free(data);
+    }
+    return png;
+}
+
+std::string readText(const std::string& path) {
+    std::ifstream in(path);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+int run(const std::string& command) {
+    return std::system(command.c_str());
+}
+
+// Lit = differs from the 3D view's background (0.03, 0.03, 0.05 linear -> bytes 8, 8, 13).
+bool isLit(const unsigned char* p) {
+    return std::abs(int(p[0]) - 8) + std::abs(int(p[1]) - 8) + std::abs(int(p[2]) - 13) > 24;
+}
+
+struct Footprint {
+    long count = 0;
+    long outside = 0;
+    double cx = 0.0;
+    double cy = 0.0;
+};
+
+Footprint footprint(const Png& png, const Rect& view, const Rect& bounds) {
+    Footprint f;
+    for (int y = int(view.y); y < int(view.y + view.h); ++y) {
+        for (int x = int(view.x); x < int(view.x + view.w); ++x) {
+            if (!isLit(png.at(x, y))) {
+                continue;
+            }
+            ++f.count;
+            f.cx += x;
+            f.cy += y;
+            if (x < bounds.x - 1 || x > bounds.x + bounds.w || y < bounds.y - 1 ||
+                y > bounds.y + bounds.h) {
+                ++f.outside;
+            }
+        }
+    }
+    if (f.count > 0) {
+        f.cx /= double(f.count);
+        f.cy /= double(f.count);
+    }
+    return f;
+}
+
+// Pixels of the 3D view that differ between two screenshots.
+long changedPixels(const Png& a, const Png& b, const Rect& view) {
+    long n = 0;
+    for (int y = int(view.y); y < int(view.y + view.h); ++y) {
+        for (int x = int(view.x); x < int(view.x + view.w); ++x) {
+            const unsigned char* p = a.at(x, y);
+            const unsigned char* q = b.at(x, y);
+            n += std::abs(int(p[0]) - int(q[0])) + std::abs(int(p[1]) - int(q[1])) +
+                             std::abs(int(p[2]) - int(q[2])) >
+                         30
+                     ? 1
+                     : 0;
+        }
+    }
+    return n;
+}
+
+TEST(GuiSession, ExportedSidecarRendersTheSameImageBitForBit) {
+    focal::test::TempDir dir;
+    const std::string d = dir.path().string();
+    std::ofstream(dir / "s.focal")
+        << "load phantom:48x48x12\n"
+           "set camera.yaw 35\n"
+           "set camera.pitch 20\n"
+           "set focal.shape ellipsoid\n"
+           "set context.mode dmip\n"
+           "export "
+        << d << "/view.png\n"
+        << "move-focal 25 -10\n"
+           "export "
+        << d << "/moved.png\n"
+        << "compare " << FOCAL_SOURCE_DIR << "/presets/liver-off.json " << d << "/ab\n"
+        << "turntable 3 " << d << "/turn\n";
+    const int rc = run(std::string("cd ") + d + " && xvfb-run -a -s \"-screen 0 1280x800x24\" " +
+                       FOCAL_BINARY + " phantom:16x16x4 --script s.focal > log.txt 2>&1");
+    ASSERT_EQ(rc, 0) << readText(d + "/log.txt");
+    for (const char* name : {"view", "moved"}) {
+        const std::string png = d + "/" + name + ".png";
+        const std::string sidecar = d + "/" + name + ".session.json";
+        // The sidecar names the program and the volume's content hash, and nothing of the path.
+        const focal::io::Preset p = focal::io::loadPreset(sidecar).preset;
+        ASSERT_TRUE(p.session.has_value());
+        EXPECT_EQ(p.session->program.rfind("focal ", 0), 0u);
+        EXPECT_NE(p.session->volumeHash, 0u);
+        EXPECT_EQ(p.positions, focal::io::PositionFrame::World);
+        const std::string again = d + "/" + name + "-render.png";
+        ASSERT_EQ(run(std::string(FOCAL_BINARY) + " render phantom:48x48x12 --preset " + sidecar +
+                      " --out " + again + " --stats " + d + "/stats.json"),
+                  0);
+        const Png a = readPng(png);
+        const Png b = readPng(again);
+        ASSERT_GT(a.w, 100);
+        ASSERT_EQ(a.w, b.w);
+        ASSERT_EQ(a.h, b.h);
+        EXPECT_EQ(a.rgb, b.rgb) << name << ": `focal render` of the sidecar differs";
+    }
+    // A/B: the workbench's numbers are `focal compare`'s on the two sessions it wrote.
+    const std::string log = readText(d + "/log.txt");
+    const auto at = log.find("rmse ");
+    ASSERT_NE(at, std::string::npos) << log;
+    const double guiRmse = std::atof(log.c_str() + at + 5);
+    ASSERT_EQ(run(std::string(FOCAL_BINARY) + " compare " + d + "/ab-a.session.json " + d +
+                  "/ab-b.session.json --volume phantom:48x48x12 --repeat 1 --out " + d + "/cmp > " +
+                  d + "/cmp.txt 2>&1"),
+              0);
+    const std::string metrics = readText(d + "/cmp/metrics.json");
+    const auto r = metrics.find("\"rmse\": ");
+    ASSERT_NE(r, std::string::npos);
+    EXPECT_GT(guiRmse, 0.0);
+    EXPECT_DOUBLE_EQ(std::atof(metrics.c_str() + r + 8), guiRmse);
+    // Turntable: 3 frames, each a different view.
+    const Png t0 = readPng(d + "/turn/frame_0000.png");
+    const Png t1 = readPng(d + "/turn/frame_0001.png");
+    const Png t2 = readPng(d + "/turn/frame_0002.png");
+    ASSERT_GT(t0.w, 0);
+    ASSERT_EQ(t2.w, t0.w);
+    EXPECT_NE(t0.rgb, t1.rgb);
+    EXPECT_NE(t1.rgb, t2.rgb);
+}
+
+// Real input: xdotool drives the mouse and keyboard of the window while the script waits.
+TEST(GuiInput, XdotoolOrbitClickAndFocalDrag) {
+    if (run("command -v xdotool > /dev/null") != 0) {
+        GTEST_SKIP() << "xdotool is not installed (scripts/setup.sh installs it)";
+    }
+    focal::test::TempDir dir;
+    const std::string d = dir.path().string();
+    std::ofstream(dir / "s.focal") << "load phantom:64x64x16\n"
+                                      "set ui.overlays off\n"
+                                      "set focal.size_mm 50\n"
+                                      "set focal.tf soft-tissue\n"
+                                      "screenshot s0.png\n"
+                                      "wait-for go1\nframes 3\nscreenshot s1.png\n"
+                                      "wait-for go2\nframes 3\nscreenshot s2.png\n"
+                                      "wait-for go3\nframes 3\nscreenshot s3.png\n"
+                                      "wait-for go4\nframes 3\nscreenshot s4.png\n";
+    // The driver: waits for each screenshot, reads where to act from its layout file, acts.
+    std::ofstream(dir / "drive.sh")
+        << "set -e\ncd " << d << "\n"
+        << "waitfile() { for i in $(seq 1 600); do [ -f \"$1\" ] && return 0; sleep 0.1; done; "
+           "echo \"timeout waiting for $1\"; return 1; }\n"
+           "centre() { awk -v k=\"$2\" 'k==\"x\" && $1==\"view\" && $2==\"3d\" {printf \"%d %d\", "
+           "$6+$8/2, "
+           "$7+$9/2} $1==\"widget\" && $2==k {printf \"%d %d\", $3+$5/2, $4+$6/2}' \"$1\"; }\n"
+           "drag() { xdotool mousemove $1 $2; sleep 0.2; xdotool mousedown 1; sleep 0.2; "
+           "for s in 1 2 3 4 5 6 7 8; do xdotool mousemove $(($1+$3*s/8)) $(($2+$4*s/8)); sleep "
+           "0.05; done; sleep 0.3; xdotool mouseup 1; sleep 0.2; }\n"
+           "click() { xdotool mousemove $1 $2; sleep 0.2; xdotool click 1; sleep 0.3; }\n"
+           "waitfile s0.png.layout.txt; xdotool search --name Focal getwindowname > title.txt\n"
+           "set -- $(centre s0.png.layout.txt x)\n"
+           "drag $1 $2 80 0; touch go1\n"
+           "waitfile s1.png.layout.txt; set -- $(centre s1.png.layout.txt header:Context)\n"
+           "click $1 $2; touch go2\n"
+           "waitfile s2.png.layout.txt; set -- $(centre s2.png.layout.txt context-off)\n"
+           "click $1 $2; touch go3\n"
+           "waitfile s3.png.layout.txt; set -- $(centre s3.png.layout.txt x)\n"
+           "xdotool mousemove $1 $2; sleep 0.2; xdotool keydown shift; sleep 0.2\n"
+           "drag $1 $2 40 0; xdotool keyup shift; touch go4\n"
+           "waitfile s4.png.layout.txt\n";
+    const std::string command = std::string("cd ") + d +
+                                " && xvfb-run -a -s \"-screen 0 1280x800x24\" sh -c '" +
+                                FOCAL_BINARY +
+                                " phantom:16x16x4 --script s.focal > log.txt 2>&1 & f=$!; "
+                                "sh drive.sh > drive.txt 2>&1; d=$?; wait $f; r=$?; "
+                                "[ $d -eq 0 ] && exit $r; exit 9'";
+    const int rc = run(command);
+    ASSERT_EQ(rc, 0) << readText(d + "/log.txt") << readText(d + "/drive.txt");
+    const Layout l0 = readLayout(d + "/s0.png.layout.txt");
+    const Layout l3 = readLayout(d + "/s3.png.layout.txt");
+    const Layout l4 = readLayout(d + "/s4.png.layout.txt");
+    const Png s0 = readPng(d + "/s0.png");
+    const Png s1 = readPng(d + "/s1.png");
+    const Png s2 = readPng(d + "/s2.png");
+    const Png s3 = readPng(d + "/s3.png");
+    const Png s4 = readPng(d + "/s4.png");
+    ASSERT_GT(l0.view3d.w, 100);
+    // The title names the program only (no file, folder or patient name).
+    EXPECT_EQ(readText(d + "/title.txt"), "Focal workbench\n");
+    // 1. The drag in the 3D view orbited the camera: the picture changed, and the sidecar's
+    //    camera moved.
+    EXPECT_GT(changedPixels(s0, s1, l0.view3d), 500);
+    const auto eye0 = focal::io::loadPreset(d + "/s0.session.json").preset.camera.eyeMm;
+    const auto eye1 = focal::io::loadPreset(d + "/s1.session.json").preset.camera.eyeMm;
+    EXPECT_GT(std::abs(eye0.x - eye1.x) + std::abs(eye0.y - eye1.y), 10.0);
+    // 2. The click on the context-off checkbox turned the context off: nothing lit outside the
+    //    focal footprint (it was before), and the session says so.
+    const Footprint before = footprint(s2, l3.view3d, l3.focal);
+    const Footprint off = footprint(s3, l3.view3d, l3.focal);
+    EXPECT_GT(before.outside, 100);
+    EXPECT_GT(off.count, 200);
+    EXPECT_EQ(off.outside, 0);
+    EXPECT_EQ(focal::io::loadPreset(d + "/s3.session.json").preset.settings.context.mode,
+              focal::ContextMode::Off);
+    // 3. Shift+drag moved the focal region: the lit footprint's centroid moved right by about
+    //    the drag (the first motion event may be absorbed by ImGui's drag start).
+    const Footprint moved = footprint(s4, l4.view3d, l4.focal);
+    EXPECT_EQ(moved.outside, 0);
+    EXPECT_GT(moved.cx - off.cx, 25.0);
+    EXPECT_LT(moved.cx - off.cx, 45.0);
+    EXPECT_NEAR(moved.cy - off.cy, 0.0, 3.0);
+}
+
+}  // namespace

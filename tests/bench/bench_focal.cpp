@@ -1,0 +1,224 @@
+// Focal benchmark (issue 5 Performance, METHOD §7): liver CT at 512^2 (else the phantom, loudly):
+// context-off spheres of 40/100/250 px; median of 50 scripted 5-px incremental moves of a 100-px
+// sphere over boundary context; a full boundary + focal frame. Anchor camera, LUTs baked once.
+#include <benchmark/benchmark.h>
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "io/volume_loader.h"
+#include "renderer/brick_grid.h"
+#include "renderer/cpu_renderer.h"
+#include "renderer/feature_volumes.h"
+#include "renderer/synthetic/phantom.h"
+
+namespace {
+
+using namespace focal;
+
+constexpr int kSize = 512;
+
+struct Setup {
+    std::string volumeName;
+    VolumePtr volume;
+    FeatureVolumesPtr features;  // mask + gradient: what boundary context with ks > 0 reads
+    BrickGrid bricks;
+    TransferFunction contextTf = tfPresetSoftTissue();
+    TransferFunction focalTf = tfPresetContrastVessels();
+    std::unique_ptr<TfLut> contextLut, focalLut;
+    Camera camera;
+    double mmPerPixelAtCentre = 1.0;  // at the target's depth
+
+    RenderInputs inputs(const FocalShape* shape) const {
+        RenderInputs in;
+        in.volume = volume.get();
+        in.camera = &camera;
+        in.features = features.get();
+        in.bricks = bricks.empty() ? nullptr : &bricks;
+        in.contextTf = &contextTf;
+        in.focalTf = &focalTf;
+        in.contextLut = contextLut.get();
+        in.focalLut = focalLut.get();
+        in.focalShape = shape;
+        return in;
+    }
+
+    // A sphere at the volume centre (the camera target) whose screen bound is diameterPx wide.
+    FocalShape sphere(double diameterPx, dvec3 offsetMm = dvec3(0.0)) const {
+        const double d = camera.distanceMm();
+        const double halfHeight = std::tan(0.5 * camera.fovYDeg * 3.14159265358979323846 / 180.0);
+        const double spread = std::atan(diameterPx / kSize * halfHeight);
+        const double radius = d * std::sin(spread);
+        return FocalShape(Pose{volume->centreWorld() + offsetMm, {1, 0, 0, 0}, dvec3(2.0 * radius)},
+                          Sphere{});
+    }
+};
+
+const Setup& setup() {
+    static const Setup s = [] {
+        Setup x;
+        const char* env = std::getenv("FOCAL_DATA_DIR");
+        const std::string dir =
+            std::string(env != nullptr ? env : "/work/shared/data") + "/liver_ct_3dircadb1_17";
+        if (std::filesystem::is_directory(dir)) {
+            x.volume = io::loadVolume(dir);
+            x.volumeName = "liver";
+        } else {
+            std::fprintf(stderr,
+                         "SKIPPED LOUDLY: %s not found (set FOCAL_DATA_DIR); benchmarking the "
+                         "256x256x60 phantom instead\n",
+                         dir.c_str());
+            x.volume = synthetic::makeAbdominalPhantom({}).ct;
+            x.volumeName = "phantom";
+        }
+        const RenderSettings defaults;  // boundary context, ks = 1: mask + gradient
+        x.features = FeatureVolumes::build(x.volume, FeatureSettings{}, requiredFeatures(defaults));
+        x.bricks = BrickGrid::build(*x.volume, x.features.get(), defaults.skip.brickSize);
+        x.contextLut = std::make_unique<TfLut>(x.contextTf);
+        x.focalLut = std::make_unique<TfLut>(x.focalTf);
+        x.camera = anchorCamera(x.volume->centreWorld(), x.volume->boundingRadiusMm());
+        x.mmPerPixelAtCentre = 2.0 * x.camera.distanceMm() *
+                               std::tan(0.5 * x.camera.fovYDeg * 3.14159265358979323846 / 180.0) /
+                               kSize;
+        const ivec3 n = x.volume->dims();
+        std::fprintf(stderr, "volume %s: %d x %d x %d voxels, %.3f mm min spacing\n",
+                     x.volumeName.c_str(), n.x, n.y, n.z, x.volume->minSpacingMm());
+        return x;
+    }();
+    return s;
+}
+
+double median(std::vector<double> v) {
+    if (v.empty()) {
+        return 0.0;
+    }
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+}
+
+double cpuMs() {
+    rusage u{};
+    getrusage(RUSAGE_SELF, &u);  // all threads of the process
+    return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) * 1e3 +
+           static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec) * 1e-3;
+}
+
+void report(benchmark::State& state, const std::vector<double>& ms, double cpu0,
+            const FrameStats& last, std::uint64_t rays) {
+    const double med = median(ms);
+    state.counters["median_ms"] = med;
+    state.counters["frames_per_s"] = med > 0.0 ? 1e3 / med : 0.0;
+    state.counters["cpu_ms_per_frame"] =
+        ms.empty() ? 0.0 : (cpuMs() - cpu0) / static_cast<double>(ms.size());
+    state.counters["rays"] = static_cast<double>(rays);
+    state.counters["setup_ms"] = last.setupMs;
+    state.counters["Mcells_last"] = static_cast<double>(last.counters.cellsSampled) * 1e-6;
+}
+
+// Context off: only the pixels whose rays meet the sphere, only over its interval.
+void bmContextOff(benchmark::State& state) {
+    const Setup& s = setup();
+    const FocalShape shape = s.sphere(static_cast<double>(state.range(0)));
+    RenderSettings settings;
+    settings.context.mode = ContextMode::Off;
+    CpuRenderer r;
+    Image img(kSize, kSize);
+    FrameStats st;
+    std::vector<double> ms;
+    const double cpu0 = cpuMs();
+    for (auto _ : state) {
+        r.render(s.inputs(&shape), settings, img, st);
+        state.SetIterationTime(st.frameMs * 1e-3);
+        ms.push_back(st.frameMs);
+    }
+    report(state, ms, cpu0, st, st.counters.raysCast);
+    state.counters["bound_px"] = shape.screenBounds(s.camera, kSize, kSize).width();
+    state.SetLabel(s.volumeName);
+}
+
+// 50 scripted 5-px moves of a 100-px sphere over boundary context: each iteration recasts the
+// old and the new footprint into the previous full-quality image (an incremental frame).
+void bmIncrementalMove(benchmark::State& state) {
+    const Setup& s = setup();
+    const RenderSettings settings;  // boundary context, default step
+    const CameraFrame cf = cameraFrame(s.camera, kSize, kSize);
+    const double stepMm = 5.0 * s.mmPerPixelAtCentre;
+    // Right, down, left, up, right: 10 moves each, in the screen plane.
+    const dvec3 dirs[] = {cf.right, -cf.upOrtho, -cf.right, cf.upOrtho, cf.right};
+    std::vector<dvec3> offsets(1, dvec3(0.0));
+    for (const dvec3& d : dirs) {
+        for (int i = 0; i < 10; ++i) {
+            offsets.push_back(offsets.back() + stepMm * d);
+        }
+    }
+    CpuRenderer r;
+    Image img(kSize, kSize);
+    FrameStats st;
+    FocalShape previous = s.sphere(100.0, offsets[0]);
+    r.render(s.inputs(&previous), settings, img, st);
+    const std::uint64_t fullRays = st.counters.raysCast;
+    std::vector<double> ms;
+    std::vector<double> rays;
+    std::size_t k = 1;
+    const double cpu0 = cpuMs();
+    for (auto _ : state) {
+        const FocalShape next = s.sphere(100.0, offsets[k % offsets.size()]);
+        ++k;
+        r.recastFocal(s.inputs(&next), settings, &previous, img, st);
+        state.SetIterationTime(st.frameMs * 1e-3);
+        ms.push_back(st.frameMs);
+        rays.push_back(static_cast<double>(st.counters.raysCast));
+        previous = next;
+    }
+    report(state, ms, cpu0, st, static_cast<std::uint64_t>(median(rays)));
+    state.counters["full_frame_rays"] = static_cast<double>(fullRays);
+    state.counters["move_px"] = 5.0;
+    state.SetLabel(s.volumeName);
+}
+
+// A full boundary context + focal dvr frame with the 100-px sphere.
+void bmFullFrame(benchmark::State& state) {
+    const Setup& s = setup();
+    const FocalShape shape = s.sphere(100.0);
+    const RenderSettings settings;
+    CpuRenderer r;
+    Image img(kSize, kSize);
+    FrameStats st;
+    std::vector<double> ms;
+    const double cpu0 = cpuMs();
+    for (auto _ : state) {
+        r.render(s.inputs(&shape), settings, img, st);
+        state.SetIterationTime(st.frameMs * 1e-3);
+        ms.push_back(st.frameMs);
+    }
+    report(state, ms, cpu0, st, st.counters.raysCast);
+    state.SetLabel(s.volumeName);
+}
+
+BENCHMARK(bmContextOff)
+    ->Name("focal/context_off_sphere_px")
+    ->Arg(40)
+    ->Arg(100)
+    ->Arg(250)
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(500);
+BENCHMARK(bmIncrementalMove)
+    ->Name("focal/boundary_move_5px_sphere_100px_incremental")
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(50);
+BENCHMARK(bmFullFrame)
+    ->Name("focal/boundary_full_frame_sphere_100px")
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(5);
+
+}  // namespace

@@ -1,0 +1,237 @@
+// The chunked sampling path (simd/chunk_sampler) against the scalar code it must equal bit for
+// bit: positions, trilinear values, candidates, the LUT classification and the hard-mask test,
+// on random rays through int16 volumes with borders and clamping; the log2/exp2 series' accuracy.
+#include "renderer/simd/chunk_sampler.h"
+
+#include <gtest/gtest.h>
+
+#include <bit>
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "renderer/compositing.h"
+#include "renderer/feature_volumes.h"
+#include "renderer/modes/segment_context.h"
+#include "renderer/synthetic/phantom.h"
+
+namespace focal {
+namespace {
+
+using kernel::ChunkClassify;
+using kernel::ChunkRay;
+using kernel::ChunkSamples;
+using kernel::kChunkCells;
+
+struct Scene {
+    VolumePtr volume;
+    std::shared_ptr<const FeatureVolumes> features;
+};
+
+Scene phantomScene(ivec3 dims) {
+    synthetic::PhantomOptions po;
+    po.dims = dims;
+    po.spacingMm = dvec3(179.2 / dims.x, 179.2 / dims.y, 150.0 / dims.z);
+    Scene s;
+    s.volume = synthetic::makeAbdominalPhantom(po).ct;
+    s.features = FeatureVolumes::build(s.volume, {}, FeatureRequest{true, true, false});
+    return s;
+}
+
+ChunkRay randomRay(const Volume& v, std::mt19937& rng) {
+    std::uniform_real_distribution<float> u(-0.3f, 1.3f);  // starts outside too: clamping
+    std::normal_distribution<float> g(0.0f, 1.0f);
+    const ivec3 n = v.dims();
+    ChunkRay r;
+    r.data = v.int16Voxels().data();
+    r.nx = n.x;
+    r.ny = n.y;
+    r.nz = n.z;
+    r.sy = n.x;
+    r.sz = static_cast<std::ptrdiff_t>(n.x) * n.y;
+    r.hx = static_cast<float>(n.x - 1);
+    r.hy = static_cast<float>(n.y - 1);
+    r.hz = static_cast<float>(n.z - 1);
+    r.ox = u(rng) * static_cast<float>(n.x);
+    r.oy = u(rng) * static_cast<float>(n.y);
+    r.oz = u(rng) * static_cast<float>(n.z);
+    r.dx = g(rng);
+    r.dy = g(rng);
+    r.dz = g(rng);
+    r.stepMm = std::uniform_real_distribution<double>(0.05, 2.0)(rng);
+    r.jitter = std::uniform_real_distribution<double>(0.0, 1.0)(rng);
+    return r;
+}
+
+// Runs sampleChunk with SIMD on and off and requires identical bits in every output it defines.
+void expectSameBits(const ChunkRay& ray, std::int64_t k0, int count, float lo, float hi,
+                    const ChunkClassify* classify) {
+    ChunkSamples a, b;
+    kernel::setChunkSimdEnabled(true);
+    kernel::sampleChunk(ray, k0, count, lo, hi, classify, a);
+    kernel::setChunkSimdEnabled(false);
+    kernel::sampleChunk(ray, k0, count, lo, hi, classify, b);
+    kernel::setChunkSimdEnabled(true);
+    ASSERT_EQ(a.candidates, b.candidates);
+    ASSERT_EQ(a.exact, b.exact);
+    for (int i = 0; i < count; ++i) {
+        ASSERT_EQ(std::bit_cast<std::uint32_t>(a.px[i]), std::bit_cast<std::uint32_t>(b.px[i]));
+        ASSERT_EQ(std::bit_cast<std::uint32_t>(a.py[i]), std::bit_cast<std::uint32_t>(b.py[i]));
+        ASSERT_EQ(std::bit_cast<std::uint32_t>(a.pz[i]), std::bit_cast<std::uint32_t>(b.pz[i]));
+        if (ray.mask == nullptr || ((a.candidates >> i) & 1u) != 0) {
+            ASSERT_EQ(std::bit_cast<std::uint32_t>(a.value[i]),
+                      std::bit_cast<std::uint32_t>(b.value[i]));
+        }
+        const bool classified =
+            classify != nullptr && ((a.candidates >> i) & 1u) != 0 && ((a.exact >> i) & 1u) == 0;
+        if (classified) {
+            ASSERT_EQ(std::bit_cast<std::uint32_t>(a.red[i]),
+                      std::bit_cast<std::uint32_t>(b.red[i]));
+            ASSERT_EQ(std::bit_cast<std::uint32_t>(a.blue[i]),
+                      std::bit_cast<std::uint32_t>(b.blue[i]));
+            ASSERT_EQ(std::bit_cast<std::uint32_t>(a.alpha[i]),
+                      std::bit_cast<std::uint32_t>(b.alpha[i]))
+                << "lane " << i << " value " << a.value[i];
+            if (classify->gradient != nullptr && a.opacity[i] > 0.0f) {
+                ASSERT_EQ(std::bit_cast<std::uint32_t>(a.gx[i]),
+                          std::bit_cast<std::uint32_t>(b.gx[i]));
+                ASSERT_EQ(std::bit_cast<std::uint32_t>(a.gz[i]),
+                          std::bit_cast<std::uint32_t>(b.gz[i]));
+            }
+        }
+    }
+}
+
+TEST(ChunkSampler, ScalarTwinEqualsTheKernelSamplerBitForBit) {
+    const Scene s = phantomScene(ivec3(40, 33, 21));
+    const auto field = kernel::VoxelSampler<std::int16_t, float>::make(
+        s.volume->int16Voxels().data(), s.volume->dims());
+    std::mt19937 rng(7);
+    kernel::setChunkSimdEnabled(false);
+    for (int trial = 0; trial < 300; ++trial) {
+        const ChunkRay ray = randomRay(*s.volume, rng);
+        const std::int64_t k0 = std::uniform_int_distribution<std::int64_t>(-50, 400)(rng);
+        ChunkSamples out;
+        kernel::sampleChunk(ray, k0, kChunkCells, -1e30f, 1e30f, nullptr, out);
+        for (int i = 0; i < kChunkCells; ++i) {
+            const double mid = (static_cast<double>(k0 + i) + 0.5 + ray.jitter) * ray.stepMm;
+            const auto t = static_cast<float>(mid);
+            const vec3 p = vec3(ray.ox, ray.oy, ray.oz) + t * vec3(ray.dx, ray.dy, ray.dz);
+            ASSERT_EQ(out.px[i], p.x);
+            ASSERT_EQ(out.py[i], p.y);
+            ASSERT_EQ(out.pz[i], p.z);
+            ASSERT_EQ(std::bit_cast<std::uint32_t>(out.value[i]),
+                      std::bit_cast<std::uint32_t>(field(p)));
+            ASSERT_EQ(((out.candidates >> i) & 1u) != 0, true);
+        }
+    }
+    kernel::setChunkSimdEnabled(true);
+}
+
+TEST(ChunkSampler, SimdEqualsScalarForValuesClassificationAndMask) {
+    if (!kernel::chunkSimdAvailable()) {
+        GTEST_SKIP() << "SKIPPED: this CPU has no AVX-512; only the scalar twin runs here";
+    }
+    const Scene s = phantomScene(ivec3(40, 33, 21));
+    // A TF with steps (Mixed LUT cells), ramps and a soft-edged object.
+    TransferFunction tf = tfPresetAnchorVtk();
+    tf.points.push_back({3071.0f, vec3(0.2f), 0.3f});
+    TfObject o;
+    o.name = "vessel";
+    o.loHu = 150.0f;
+    o.hiHu = 250.0f;
+    o.softEdgeHu = 20.0f;
+    o.colour = vec3(1.0f, 0.0f, 0.0f);
+    o.opacity = 0.9f;
+    tf.objects.push_back(o);
+    const TfLut lut(tf);
+    std::mt19937 rng(11);
+    for (int trial = 0; trial < 400; ++trial) {
+        ChunkRay ray = randomRay(*s.volume, rng);
+        if (trial % 2 == 1) {
+            ray.mask = s.features->maskData();
+        }
+        ChunkClassify c;
+        c.lut = lut.tables();
+        c.opacityFactor = std::uniform_real_distribution<float>(0.1f, 1.0f)(rng);
+        c.cellOverHRef = std::uniform_real_distribution<float>(0.01f, 6.0f)(rng);
+        if (trial % 3 != 0) {  // the boundary silhouette, Eq. 2, on two of three trials
+            c.gradient = s.features->gradientPart()->quantised.front().data();
+            c.gradScale = s.features->gradientScale();
+            const vec3 view = glm::normalize(vec3(ray.dx, ray.dy, ray.dz));
+            c.viewX = view.x;
+            c.viewY = view.y;
+            c.viewZ = view.z;
+            c.kn = 0.3f;
+            c.ks = 1.0f;
+            c.gradEps = s.features->epsilon();
+            c.exponent = trial % 9;
+            c.silhouette = trial % 5 != 0;  // else the gradient only, for shading
+        }
+        const int count = 1 + trial % kChunkCells;
+        const std::int64_t k0 = std::uniform_int_distribution<std::int64_t>(-20, 300)(rng);
+        expectSameBits(ray, k0, count, -1e30f, 1e30f, nullptr);
+        expectSameBits(ray, k0, count, 90.0f, 3100.0f, &c);
+    }
+}
+
+TEST(ChunkSampler, HardMaskCandidatesAreTheNearestMaskVoxels) {
+    const Scene s = phantomScene(ivec3(40, 33, 21));
+    std::mt19937 rng(5);
+    int onMask = 0;
+    for (int trial = 0; trial < 200; ++trial) {
+        ChunkRay ray = randomRay(*s.volume, rng);
+        ray.mask = s.features->maskData();
+        ChunkSamples out;
+        kernel::sampleChunk(ray, 0, kChunkCells, -1e30f, 1e30f, nullptr, out);
+        for (int i = 0; i < kChunkCells; ++i) {
+            const bool expected = s.features->maskNearest(vec3(out.px[i], out.py[i], out.pz[i]));
+            ASSERT_EQ(((out.candidates >> i) & 1u) != 0, expected);
+            onMask += expected ? 1 : 0;
+        }
+    }
+    EXPECT_GT(onMask, 0);  // the test saw both kinds of cell
+}
+
+TEST(ChunkSampler, Log2AndExp2SeriesAreAccurate) {
+    double worstLog = 0.0;
+    double worstExp = 0.0;
+    for (int i = 0; i <= 100000; ++i) {
+        const double x = std::ldexp(1.0, -24) + (1.0 - std::ldexp(1.0, -24)) * i / 100000.0;
+        const auto xf = static_cast<float>(x);
+        worstLog =
+            std::max(worstLog, std::fabs(log2Series(xf) - std::log2(static_cast<double>(xf))));
+        const double z = -126.0 * i / 100000.0;
+        const auto zf = static_cast<float>(z);
+        const double e = std::exp2(static_cast<double>(zf));
+        worstExp = std::max(worstExp, std::fabs(exp2Series(zf) - e) / e);
+    }
+    EXPECT_LT(worstLog, 2e-6);  // absolute, log2 in [-24, 0]
+    EXPECT_LT(worstExp, 5e-7);  // relative
+}
+
+TEST(BrickSkipDistances, EqualTheBruteForceChessboardDistance) {
+    BrickGrid g = BrickGrid::build(*phantomScene(ivec3(61, 45, 29)).volume, nullptr, 4);
+    std::mt19937 rng(3);
+    for (const double density : {0.0, 0.01, 0.2}) {
+        std::vector<std::uint8_t> visible(static_cast<std::size_t>(g.brickCount()));
+        for (auto& v : visible) {
+            v = std::bernoulli_distribution(density)(rng) ? 1 : 0;
+        }
+        const std::vector<std::uint8_t> d = brickSkipDistances(g, visible);
+        for (int id = 0; id < g.brickCount(); ++id) {
+            int best = kMaxSkipDistance;
+            const ivec3 b = g.brickCoord(id);
+            for (int o = 0; o < g.brickCount(); ++o) {
+                if (visible[static_cast<std::size_t>(o)] != 0) {
+                    const ivec3 q = glm::abs(g.brickCoord(o) - b);
+                    best = std::min(best, std::max(q.x, std::max(q.y, q.z)));
+                }
+            }
+            ASSERT_EQ(d[static_cast<std::size_t>(id)], best) << "brick " << id;
+        }
+    }
+}
+
+}  // namespace
+}  // namespace focal

@@ -1,0 +1,327 @@
+// Recast only what changed (issue 5 item 6, METHOD §7): scripted shape / focal TF / mode / outline
+// edits, recastFocal() equals a full render bit for bit (colour, depth) in every context mode and
+// off, casting <= |old u new footprint| + perimeter rays; a masked render touches nothing else.
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
+#include <cstring>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "renderer/focal_footprint.h"
+#include "renderer/synthetic/phantom.h"
+#include "tests/renderer/render_scene.h"
+
+namespace focal {
+namespace {
+
+using test::Scene;
+
+constexpr int kSize = 128;
+
+const Scene& phantomScene() {
+    static const Scene scene = [] {
+        Scene sc;
+        const auto ph =
+            synthetic::makeAbdominalPhantom(synthetic::phantomOptionsForDims(ivec3(64, 64, 32)));
+        sc.volume = ph.ct;
+        sc.labels = ph.labels;
+        sc.contextTf = tfPresetSoftTissue();
+        sc.focalTf = tfPresetContrastVessels();
+        RenderSettings all;
+        sc.prepare(all, true);
+        sc.camera = anchorCamera(sc.volume->centreWorld(), sc.volume->boundingRadiusMm());
+        return sc;
+    }();
+    return scene;
+}
+
+bool sameDepth(const Image& a, const Image& b) {
+    return a.depth().size() == b.depth().size() &&
+           (a.depth().empty() ||
+            std::memcmp(a.depth().data(), b.depth().data(), a.depth().size() * sizeof(float)) == 0);
+}
+
+// What one frame draws in the focal region.
+struct FocalState {
+    FocalShape shape;
+    FocalSettings focal;
+    TransferFunction tf;
+};
+
+// Independent count: pixels of the image whose ray meets either shape, and the perimeter of
+// that union (union pixels with a 4-neighbour outside it or outside the image).
+struct UnionSize {
+    std::uint64_t pixels = 0;
+    std::uint64_t perimeter = 0;
+};
+UnionSize bruteUnion(const Camera& camera, const FocalShape* a, const FocalShape* b) {
+    const CameraFrame cf = cameraFrame(camera, kSize, kSize);
+    std::vector<std::uint8_t> in(static_cast<std::size_t>(kSize * kSize), 0);
+    for (int y = 0; y < kSize; ++y) {
+        for (int x = 0; x < kSize; ++x) {
+            const DRay ray = cf.rayD(x, y);
+            const bool hit = (a != nullptr && a->intersect(ray).has_value()) ||
+                             (b != nullptr && b->intersect(ray).has_value());
+            in[static_cast<std::size_t>(y * kSize + x)] = hit ? 1 : 0;
+        }
+    }
+    auto at = [&](int x, int y) {
+        return x >= 0 && y >= 0 && x < kSize && y < kSize &&
+               in[static_cast<std::size_t>(y * kSize + x)] != 0;
+    };
+    UnionSize u;
+    for (int y = 0; y < kSize; ++y) {
+        for (int x = 0; x < kSize; ++x) {
+            if (at(x, y)) {
+                ++u.pixels;
+                if (!at(x - 1, y) || !at(x + 1, y) || !at(x, y - 1) || !at(x, y + 1)) {
+                    ++u.perimeter;
+                }
+            }
+        }
+    }
+    return u;
+}
+
+// The scripted edits: each step changes only focal things (shape pose / size / kind, focal TF,
+// focal mode, outline, focal on/off).
+std::vector<std::pair<std::string, std::function<void(FocalState&)>>> script(const Scene& sc) {
+    const dvec3 c = sc.volume->centreWorld();
+    auto movePose = [](FocalState& st, dvec3 d) {
+        Pose p = st.shape.pose();
+        p.centreMm += d;
+        st.shape.setPose(p);
+    };
+    return {
+        {"move x", [=](FocalState& st) { movePose(st, dvec3(6.0, 0.0, 0.0)); }},
+        {"move z", [=](FocalState& st) { movePose(st, dvec3(0.0, 0.0, -9.0)); }},
+        {"grow",
+         [](FocalState& st) {
+             Pose p = st.shape.pose();
+             p.sizeMm *= 1.4;
+             st.shape.setPose(p);
+         }},
+        {"ellipsoid",
+         [](FocalState& st) {
+             Pose p = st.shape.pose();
+             p.sizeMm = dvec3(70.0, 40.0, 50.0);
+             p.rotation = rotationFromEulerDeg(dvec3(10.0, 30.0, 45.0));
+             st.shape = FocalShape(p, Ellipsoid{});
+         }},
+        {"focal tf alpha",
+         [](FocalState& st) {
+             for (TfPoint& q : st.tf.points) {
+                 q.alpha *= 0.5f;
+             }
+         }},
+        {"box",
+         [c](FocalState& st) {
+             st.shape = FocalShape(
+                 Pose{c + dvec3(10.0, 0.0, 0.0), rotationFromEulerDeg(dvec3(0.0, 20.0, 30.0)),
+                      dvec3(45.0, 35.0, 55.0)},
+                 Box{});
+         }},
+        {"outline on",
+         [](FocalState& st) {
+             st.focal.outlineWidthPx = 2.5f;
+             st.focal.outlineColour = vec3(0.1f, 1.0f, 0.3f);
+         }},
+        {"shrink",
+         [](FocalState& st) {
+             Pose p = st.shape.pose();
+             p.sizeMm *= 0.6;
+             st.shape.setPose(p);
+         }},
+        {"cylinder", [](FocalState& st) { st.shape = FocalShape(st.shape.pose(), Cylinder{}); }},
+        {"focal mip", [](FocalState& st) { st.focal.mode = FocalMode::Mip; }},
+        {"wedge prism",
+         [](FocalState& st) {
+             st.shape = FocalShape(st.shape.pose(), Wedge{150.0, WedgeProfile::Prism});
+         }},
+        {"focal iso",
+         [](FocalState& st) {
+             st.focal.mode = FocalMode::Iso;
+             st.focal.iso.valueHu = 160.0f;
+         }},
+        {"label object",
+         [](FocalState& st) {
+             st.focal.mode = FocalMode::Dvr;
+             TfObject vessel;
+             vessel.name = "vessel";
+             vessel.kind = TfObjectKind::Label;
+             vessel.label = static_cast<int>(synthetic::PhantomLabel::Vessel);
+             vessel.colour = vec3(1.0f, 0.1f, 0.1f);
+             vessel.opacity = 0.5f;
+             st.tf.objects.push_back(vessel);
+         }},
+        {"sphere off the edge",
+         [c](FocalState& st) {
+             st.shape =
+                 FocalShape(Pose{c + dvec3(110.0, 0.0, 60.0), {1, 0, 0, 0}, dvec3(90.0)}, Sphere{});
+         }},
+        {"focal off", [](FocalState& st) { st.focal.enabled = false; }},
+        {"focal on, moved back",
+         [c](FocalState& st) {
+             st.focal.enabled = true;
+             st.shape =
+                 FocalShape(Pose{c + dvec3(-5.0, 0.0, 5.0), {1, 0, 0, 0}, dvec3(50.0)}, Sphere{});
+         }},
+        {"thin outline", [](FocalState& st) { st.focal.outlineWidthPx = 1.0f; }},
+    };
+}
+
+void runScript(ContextMode mode) {
+    const Scene& sc = phantomScene();
+    CpuRenderer r;
+    RenderSettings base;
+    base.context.mode = mode;
+    FocalState st{
+        FocalShape(
+            Pose{sc.volume->centreWorld() + dvec3(-10.0, 0.0, 8.0), {1, 0, 0, 0}, dvec3(55.0)},
+            Sphere{}),
+        base.focal, sc.focalTf};
+    auto settingsOf = [&](const FocalState& f) {
+        RenderSettings s = base;
+        s.focal = f.focal;
+        return s;
+    };
+    auto inputsOf = [&](const FocalState& f) {
+        RenderInputs in = sc.inputs();
+        in.focalShape = &f.shape;
+        in.focalTf = &f.tf;
+        return in;
+    };
+    Image incremental(kSize, kSize, true);
+    FrameStats stats;
+    r.render(inputsOf(st), settingsOf(st), incremental, stats);
+    int steps = 0;
+    std::uint64_t fullRays = 0;
+    std::uint64_t recastRays = 0;
+    for (const auto& [name, edit] : script(sc)) {
+        const FocalState before = st;
+        edit(st);
+        const RenderSettings s = settingsOf(st);
+        const RenderInputs in = inputsOf(st);
+        const FocalShape* previous = CpuRenderer::activeShape(inputsOf(before), settingsOf(before));
+        FrameStats inc;
+        {
+            // The recast on one thread, the full frame on many: determinism across both.
+            tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+            r.recastFocal(in, s, previous, incremental, inc);
+        }
+        Image full(kSize, kSize, true);
+        FrameStats fs;
+        r.render(in, s, full, fs);
+        const std::string what = std::string(toString(mode)) + " step " + name;
+        EXPECT_TRUE(test::bitIdentical(incremental, full)) << what;
+        EXPECT_TRUE(sameDepth(incremental, full)) << what;
+        const UnionSize u = bruteUnion(sc.camera, previous, CpuRenderer::activeShape(in, s));
+        EXPECT_LE(inc.counters.raysCast, u.pixels + u.perimeter) << what;
+        EXPECT_LE(inc.pixels, u.pixels + u.perimeter) << what;
+        fullRays += fs.counters.raysCast;
+        recastRays += inc.counters.raysCast;
+        ++steps;
+    }
+    EXPECT_GE(steps, 10);
+    EXPECT_TRUE(test::invariantHolds(incremental));
+    if (mode != ContextMode::Off) {
+        // The whole point: far fewer rays than full frames.
+        EXPECT_LT(recastRays * 2, fullRays) << toString(mode);
+    }
+    EXPECT_GT(recastRays, 0u);
+}
+
+TEST(IncrementalRecast, EqualsFullRenderBoundary) {
+    runScript(ContextMode::Boundary);
+}
+TEST(IncrementalRecast, EqualsFullRenderDmip) {
+    runScript(ContextMode::Dmip);
+}
+TEST(IncrementalRecast, EqualsFullRenderIso) {
+    runScript(ContextMode::Iso);
+}
+TEST(IncrementalRecast, EqualsFullRenderDvr) {
+    runScript(ContextMode::Dvr);
+}
+TEST(IncrementalRecast, EqualsFullRenderContextOff) {
+    runScript(ContextMode::Off);
+}
+
+TEST(IncrementalRecast, MaskedRenderWritesOnlyMaskPixels) {
+    const Scene& sc = phantomScene();
+    CpuRenderer r;
+    const FocalShape sphere(Pose{sc.volume->centreWorld(), {1, 0, 0, 0}, dvec3(50.0)}, Sphere{});
+    RenderInputs in = sc.inputs();
+    in.focalShape = &sphere;
+    RenderSettings s;
+    s.focal.outlineWidthPx = 1.5f;
+    Image full(kSize, kSize);
+    FrameStats fs;
+    r.render(in, s, full, fs);
+    const PixelMask mask = focalFootprint(&sphere, sc.camera, kSize, kSize);
+    const vec4 sentinel(0.25f, 0.5f, 0.75f, 1.0f);
+    Image img(kSize, kSize);
+    img.clear(sentinel);
+    FrameStats ms;
+    r.render(in, s, mask, img, ms);
+    std::uint64_t set = 0;
+    for (int y = 0; y < kSize; ++y) {
+        for (int x = 0; x < kSize; ++x) {
+            const vec4 p = img.at(x, y);
+            if (mask.test(x, y)) {
+                ++set;
+                EXPECT_EQ(std::memcmp(&p, &full.at(x, y), sizeof p), 0) << x << "," << y;
+            } else {
+                EXPECT_EQ(std::memcmp(&p, &sentinel, sizeof p), 0) << x << "," << y;
+            }
+        }
+    }
+    EXPECT_GT(set, 500u);
+    EXPECT_EQ(ms.pixels, set);
+    EXPECT_LE(ms.counters.raysCast, set);
+    EXPECT_EQ(mask.countInImage(kSize, kSize), set);
+
+    // An empty mask casts nothing and changes nothing.
+    Image untouched = img;
+    r.render(in, s, PixelMask{}, img, ms);
+    EXPECT_TRUE(test::bitIdentical(untouched, img));
+    EXPECT_EQ(ms.counters.raysCast, 0u);
+}
+
+// The footprint is the renderer's per-pixel test: equal to brute force, including past the image
+// edge within the margin.
+TEST(IncrementalRecast, FootprintEqualsBruteForceIntersection) {
+    const Scene& sc = phantomScene();
+    const dvec3 c = sc.volume->centreWorld();
+    const glm::dquat tilt = rotationFromEulerDeg(dvec3(25.0, -15.0, 40.0));
+    const std::vector<FocalShape> shapes = {
+        FocalShape(Pose{c + dvec3(100.0, 0.0, 0.0), {1, 0, 0, 0}, dvec3(80.0)}, Sphere{}),
+        FocalShape(Pose{c, tilt, dvec3(60.0, 30.0, 40.0)}, Box{}),
+        FocalShape(Pose{c, tilt, dvec3(60.0, 30.0, 40.0)}, Cylinder{}),
+        FocalShape(Pose{c, tilt, dvec3(60.0, 60.0, 40.0)}, Wedge{90.0, WedgeProfile::Sector}),
+    };
+    const CameraFrame cf = cameraFrame(sc.camera, kSize, kSize);
+    const int margin = 3;
+    for (const FocalShape& shape : shapes) {
+        const PixelMask m = focalFootprint(&shape, sc.camera, kSize, kSize, margin);
+        std::uint64_t hits = 0;
+        for (int y = -margin; y < kSize + margin; ++y) {
+            for (int x = -margin; x < kSize + margin; ++x) {
+                const bool hit = shape.intersect(cf.rayD(x, y)).has_value();
+                const bool inImage = x >= 0 && y >= 0 && x < kSize && y < kSize;
+                if (inImage || m.domain().contains(x, y)) {
+                    EXPECT_EQ(m.test(x, y), hit) << toString(shape.kind()) << " " << x << "," << y;
+                }
+                hits += hit && inImage ? 1u : 0u;
+            }
+        }
+        EXPECT_EQ(m.countInImage(kSize, kSize), hits);
+        EXPECT_GT(hits, 100u);
+    }
+    EXPECT_EQ(focalFootprint(nullptr, sc.camera, kSize, kSize).count(), 0u);
+}
+
+}  // namespace
+}  // namespace focal

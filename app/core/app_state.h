@@ -40,6 +40,8 @@ struct UiFlags {
     bool presentation = false;  // panels hidden, the 3D view fills the window
     bool showHelp = false;
     bool showStats = true;
+    int viewportWidthPx = 0;  // the 3D view's last image size ("frame focal region" fits it)
+    int viewportHeightPx = 0;
     bool showDemo = false;
     bool overlays = true;      // box, focal outline, cursor, triad and text over the 3D view
     int focalHandleDrag = -1;  // 3D view: the resize handle being dragged (focalHandlePoints)

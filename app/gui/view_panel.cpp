@@ -50,18 +50,15 @@ bool drawViewPanel(AppState& state) {
     itemTooltip("Frame the whole volume from the anterior side. R");
     ImGui::SameLine();
     if (ImGui::Button("Frame focal region") && state.hasVolume()) {
-        // Aim at the focal centre; the distance fits its bounding sphere (view direction kept).
-        const FocalShape& shape = state.edit.scene.focal;
-        const dvec3 size = shape.pose().sizeMm;
-        const double radiusMm =
-            shape.kind() == ShapeKind::Sphere
-                ? 0.5 * size.x
-                : 0.5 * std::sqrt(size.x * size.x + size.y * size.y + size.z * size.z);
-        pose.targetMm = shape.pose().centreMm;
-        pose.distanceMm = std::max(1.0, 1.1 * radiusMm / std::sin(0.5 * pose.fovYRad));
+        // frameFocalShape: the shape's screen bound at 80 % of the view, view direction kept.
+        const int w = std::max(1, state.ui.viewportWidthPx);
+        const int h = std::max(1, state.ui.viewportHeightPx);
+        pose = orbitPoseFromCamera(frameFocalShape(pose.toCamera(), state.edit.scene.focal, w, h));
         changed = true;
     }
-    itemTooltip("Centre the view on the focal region and fit it (view direction kept), mm.");
+    itemTooltip(
+        "Centre the view on the focal region with its outline at 80 % of the view "
+        "(issue 5 item 5; the view direction is kept).");
     ImGui::Text("distance %.0f mm", pose.distanceMm);
     return changed;
 }

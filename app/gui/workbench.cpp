@@ -364,6 +364,8 @@ void updateRender(Workbench& wb) {
     }
     const int w = int(wb.viewportReport.panel.w);
     const int h = int(wb.viewportReport.panel.h);
+    st.ui.viewportWidthPx = w;
+    st.ui.viewportHeightPx = h;
     if (st.data.volume.get() != wb.requestedVolume || st.sceneVersion != wb.requestedSceneVersion ||
         !(st.orbit.pose() == wb.requestedPose) || w != wb.requestedW || h != wb.requestedH) {
         RenderRequest r;

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "renderer/camera.h"
+#include "renderer/focal_shape.h"
 
 namespace focal::app {
 namespace {
@@ -94,6 +95,27 @@ TEST(OrbitController, CursorProjectionMatchesTheCameraWithinAPixel) {
     EXPECT_TRUE(p.inFront);
     EXPECT_NEAR(p.pixel.x, 150.0, 1.0);
     EXPECT_NEAR(p.pixel.y, 100.0, 1.0);
+}
+
+// The workbench's "frame focal region": frameFocalShape, then back to an orbit pose, keeps the
+// shape's screen bound at 80 +- 5 % of the view (issue 5 item 5) and the view direction.
+TEST(OrbitController, FramingTheFocalRegionSurvivesTheOrbitPose) {
+    for (const bool ortho : {false, true}) {
+        OrbitPose pose;
+        pose.targetMm = dvec3(0.0);
+        pose.distanceMm = 600.0;
+        pose.yawRad = 0.4;
+        pose.pitchRad = 0.3;
+        pose.orthographic = ortho;
+        const FocalShape shape(
+            Pose{dvec3(30.0, -20.0, 15.0), {1, 0, 0, 0}, dvec3(40.0, 25.0, 30.0)}, Ellipsoid{});
+        const OrbitPose framed =
+            orbitPoseFromCamera(frameFocalShape(pose.toCamera(), shape, 640, 480));
+        const PixelRect r = shape.screenBounds(framed.toCamera(), 640, 480);
+        const double fraction = std::max(r.width() / 640.0, r.height() / 480.0);
+        EXPECT_NEAR(fraction, 0.8, 0.05) << (ortho ? "orthographic" : "perspective");
+        EXPECT_NEAR(glm::dot(framed.forward(), pose.forward()), 1.0, 1e-9);
+    }
 }
 
 }  // namespace

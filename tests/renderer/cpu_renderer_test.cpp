@@ -16,19 +16,7 @@ namespace {
 using test::Scene;
 
 const Scene& phantomScene() {
-    static const Scene scene = [] {
-        Scene sc;
-        const auto ph =
-            synthetic::makeAbdominalPhantom(synthetic::phantomOptionsForDims(ivec3(64, 64, 24)));
-        sc.volume = ph.ct;
-        sc.labels = ph.labels;
-        sc.contextTf = tfPresetSoftTissue();
-        sc.focalTf = tfPresetContrastVessels();
-        RenderSettings all;
-        sc.prepare(all, true);
-        sc.camera = anchorCamera(sc.volume->centreWorld(), sc.volume->boundingRadiusMm());
-        return sc;
-    }();
+    static const Scene scene = test::makePhantomScene(ivec3(64, 64, 24));
     return scene;
 }
 

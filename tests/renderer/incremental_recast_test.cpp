@@ -21,19 +21,7 @@ using test::Scene;
 constexpr int kSize = 128;
 
 const Scene& phantomScene() {
-    static const Scene scene = [] {
-        Scene sc;
-        const auto ph =
-            synthetic::makeAbdominalPhantom(synthetic::phantomOptionsForDims(ivec3(64, 64, 32)));
-        sc.volume = ph.ct;
-        sc.labels = ph.labels;
-        sc.contextTf = tfPresetSoftTissue();
-        sc.focalTf = tfPresetContrastVessels();
-        RenderSettings all;
-        sc.prepare(all, true);
-        sc.camera = anchorCamera(sc.volume->centreWorld(), sc.volume->boundingRadiusMm());
-        return sc;
-    }();
+    static const Scene scene = test::makePhantomScene(ivec3(64, 64, 32));
     return scene;
 }
 

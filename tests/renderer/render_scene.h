@@ -13,6 +13,7 @@
 #include "renderer/image.h"
 #include "renderer/render_inputs.h"
 #include "renderer/render_settings.h"
+#include "renderer/synthetic/phantom.h"
 #include "renderer/transfer_function.h"
 #include "renderer/volume.h"
 
@@ -59,6 +60,20 @@ struct Scene {
         return img;
     }
 };
+
+// The abdominal phantom with its labels, the soft-tissue context and vessel focal TFs, every
+// feature part, bricks and the anchor camera: the scene most renderer tests start from.
+inline Scene makePhantomScene(ivec3 dims) {
+    Scene sc;
+    const auto ph = synthetic::makeAbdominalPhantom(synthetic::phantomOptionsForDims(dims));
+    sc.volume = ph.ct;
+    sc.labels = ph.labels;
+    sc.contextTf = tfPresetSoftTissue();
+    sc.focalTf = tfPresetContrastVessels();
+    sc.prepare(RenderSettings{}, true);
+    sc.camera = anchorCamera(sc.volume->centreWorld(), sc.volume->boundingRadiusMm());
+    return sc;
+}
 
 // A TF with the same colour and per-h_ref opacity at every value.
 inline TransferFunction constantTf(vec3 colour, float alpha, float hRefMm = 1.0f) {

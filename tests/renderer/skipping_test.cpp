@@ -18,17 +18,7 @@ namespace {
 using test::Scene;
 
 Scene makePhantomScene() {
-    Scene sc;
-    const auto ph =
-        synthetic::makeAbdominalPhantom(synthetic::phantomOptionsForDims(ivec3(80, 80, 30)));
-    sc.volume = ph.ct;
-    sc.labels = ph.labels;
-    sc.contextTf = tfPresetSoftTissue();
-    sc.focalTf = tfPresetContrastVessels();
-    RenderSettings all;
-    sc.prepare(all, true);
-    sc.camera = anchorCamera(sc.volume->centreWorld(), sc.volume->boundingRadiusMm());
-    return sc;
+    return test::makePhantomScene(ivec3(80, 80, 30));
 }
 
 // The chunked SIMD sampling (simd/chunk_sampler) changes no bit of any mode's picture, with and

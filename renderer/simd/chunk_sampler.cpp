@@ -322,34 +322,62 @@ __attribute__((target("avx512f"))) inline __m512 correctLanes(__m512 a, float r)
     return _mm512_maskz_mov_ps(positive, v);
 }
 
-// One gradient component's corner pair, as pairLanes but from int16 triplets: the 32-bit word
-// at triplet idx, component ch (ch < 2: low half; ch == 2: the high half of the word at ch 1).
-__attribute__((target("avx512f"))) inline __m512 gradCorner(const ChunkClassify& c, __m512i idx,
-                                                            int ch, __mmask16 lanes) {
-    const __m512i byteOffset = _mm512_add_epi32(_mm512_mullo_epi32(idx, _mm512_set1_epi32(6)),
-                                                _mm512_set1_epi32(2 * (ch < 2 ? ch : 1)));
-    const __m512i w =
-        _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), lanes, byteOffset, c.gradient, 1);
-    const __m512i q =
-        ch < 2 ? _mm512_srai_epi32(_mm512_slli_epi32(w, 16), 16) : _mm512_srai_epi32(w, 16);
-    return _mm512_mul_ps(_mm512_cvtepi32_ps(q), _mm512_set1_ps(c.gradScale));
+__attribute__((target("avx512f"))) inline __m512i lowHalf(__m512i w) {
+    return _mm512_srai_epi32(_mm512_slli_epi32(w, 16), 16);
+}
+
+// Both triplets of a corner pair (x, x + dx) at triplet idx, as int32 lanes g0[ch], g1[ch]: one
+// 64-bit gather per 8 lanes reads g0x g0y g0z g1x (bytes 6 idx ... 6 idx + 7) and a 32-bit
+// gather reads g1y g1z, a third of the gathers of one per component and corner. Where there is
+// no x neighbour it reads the pair at idx - 1 and uses the second triplet twice, so no lane
+// reads past the volume (nx >= 2), as pairLanes.
+__attribute__((target("avx512f"))) inline void gradPairLanes(const ChunkClassify& c, __m512i idx,
+                                                             __mmask16 nextX, __mmask16 lanes,
+                                                             __m512 g0[3], __m512 g1[3]) {
+    const __m512i shifted =
+        _mm512_mask_sub_epi32(idx, static_cast<__mmask16>(~nextX), idx, _mm512_set1_epi32(1));
+    const __m512i byteOffset = _mm512_mullo_epi32(shifted, _mm512_set1_epi32(6));
+    const auto lanesLo = static_cast<__mmask8>(lanes & 0xFFu);
+    const auto lanesHi = static_cast<__mmask8>(lanes >> 8u);
+    const __m512i wLo = _mm512_mask_i32gather_epi64(
+        _mm512_setzero_si512(), lanesLo, _mm512_castsi512_si256(byteOffset), c.gradient, 1);
+    const __m512i wHi = _mm512_mask_i32gather_epi64(
+        _mm512_setzero_si512(), lanesHi, _mm512_extracti64x4_epi64(byteOffset, 1), c.gradient, 1);
+    const __m512i even =
+        _mm512_set_epi32(30, 28, 26, 24, 22, 20, 18, 16, 14, 12, 10, 8, 6, 4, 2, 0);
+    const __m512i odd = _mm512_add_epi32(even, _mm512_set1_epi32(1));
+    const __m512i xy0 = _mm512_permutex2var_epi32(wLo, even, wHi);  // g0x | g0y << 16
+    const __m512i z0x1 = _mm512_permutex2var_epi32(wLo, odd, wHi);  // g0z | g1x << 16
+    const __m512i y1z1 = _mm512_mask_i32gather_epi32(
+        _mm512_setzero_si512(), lanes, _mm512_add_epi32(byteOffset, _mm512_set1_epi32(8)),
+        c.gradient, 1);
+    const __m512i q1[3] = {_mm512_srai_epi32(z0x1, 16), lowHalf(y1z1), _mm512_srai_epi32(y1z1, 16)};
+    const __m512i q0[3] = {lowHalf(xy0), _mm512_srai_epi32(xy0, 16), lowHalf(z0x1)};
+    const __m512 scale = _mm512_set1_ps(c.gradScale);
+    for (int ch = 0; ch < 3; ++ch) {
+        g1[ch] = _mm512_mul_ps(_mm512_cvtepi32_ps(q1[ch]), scale);
+        g0[ch] =
+            _mm512_mask_blend_ps(nextX, g1[ch], _mm512_mul_ps(_mm512_cvtepi32_ps(q0[ch]), scale));
+    }
 }
 
 // gradientScalar lane by lane.
 __attribute__((target("avx512f"))) inline void gradientLanes(
     const ChunkClassify& c, const AxisLanes& ax, const AxisLanes& ay, const AxisLanes& az,
     __m512i base, __m512i dy, __m512i dz, __mmask16 lanes, __m512 g[3]) {
-    const __m512i dx = _mm512_maskz_mov_epi32(ax.next, _mm512_set1_epi32(1));
     const __m512i corner[4] = {base, _mm512_add_epi32(base, dy), _mm512_add_epi32(base, dz),
                                _mm512_add_epi32(base, _mm512_add_epi32(dy, dz))};
-    for (int ch = 0; ch < 3; ++ch) {
-        __m512 e[4];
-        for (int k = 0; k < 4; ++k) {
-            const __m512 a = gradCorner(c, corner[k], ch, lanes);
-            const __m512 b = gradCorner(c, _mm512_add_epi32(corner[k], dx), ch, lanes);
-            e[k] = lerpLanes(a, b, ax.f);
+    __m512 e[3][4];
+    for (int k = 0; k < 4; ++k) {
+        __m512 a[3], b[3];
+        gradPairLanes(c, corner[k], ax.next, lanes, a, b);
+        for (int ch = 0; ch < 3; ++ch) {
+            e[ch][k] = lerpLanes(a[ch], b[ch], ax.f);
         }
-        g[ch] = lerpLanes(lerpLanes(e[0], e[1], ay.f), lerpLanes(e[2], e[3], ay.f), az.f);
+    }
+    for (int ch = 0; ch < 3; ++ch) {
+        g[ch] = lerpLanes(lerpLanes(e[ch][0], e[ch][1], ay.f), lerpLanes(e[ch][2], e[ch][3], ay.f),
+                          az.f);
     }
 }
 
@@ -407,15 +435,32 @@ __attribute__((target("avx512f"))) void classifyLanes(const ChunkClassify& c, __
     const __mmask16 mixed = _mm512_mask_cmpeq_epi32_mask(
         inside, state, _mm512_set1_epi32(static_cast<int>(TfLut::CellState::Mixed)));
     const __m512 f = _mm512_sub_ps(t, _mm512_cvtepi32_ps(cell));
-    const __m512i lutBase = _mm512_slli_epi32(cell, 2);
+    // Entries cell and cell + 1 are 32 contiguous bytes (RGBA floats): four 64-bit gathers per
+    // 8 lanes read (r, g), (b, a) of both, half the gathered elements of one gather per channel.
+    const __m512i byteOffset = _mm512_slli_epi32(cell, 4);
+    const auto posLo = static_cast<__mmask8>(positive & 0xFFu);
+    const auto posHi = static_cast<__mmask8>(positive >> 8u);
+    const __m256i offLo = _mm512_castsi512_si256(byteOffset);
+    const __m256i offHi = _mm512_extracti64x4_epi64(byteOffset, 1);
+    const __m512i even =
+        _mm512_set_epi32(30, 28, 26, 24, 22, 20, 18, 16, 14, 12, 10, 8, 6, 4, 2, 0);
+    const __m512i odd = _mm512_add_epi32(even, _mm512_set1_epi32(1));
+    __m512 pair[2][4];  // [entry cell + e][channel]
+    for (int e = 0; e < 2; ++e) {
+        for (int half = 0; half < 2; ++half) {
+            const __m256i add = _mm256_set1_epi32(16 * e + 8 * half);
+            const __m512i wLo = _mm512_mask_i32gather_epi64(
+                _mm512_setzero_si512(), posLo, _mm256_add_epi32(offLo, add), lut.entries, 1);
+            const __m512i wHi = _mm512_mask_i32gather_epi64(
+                _mm512_setzero_si512(), posHi, _mm256_add_epi32(offHi, add), lut.entries, 1);
+            pair[e][2 * half] = _mm512_castsi512_ps(_mm512_permutex2var_epi32(wLo, even, wHi));
+            pair[e][2 * half + 1] = _mm512_castsi512_ps(_mm512_permutex2var_epi32(wLo, odd, wHi));
+        }
+    }
     const auto lastEntry = static_cast<std::size_t>(lut.cellsF) * 4;
     __m512 rgba[4];
     for (int ch = 0; ch < 4; ++ch) {
-        const __m512i ia = _mm512_add_epi32(lutBase, _mm512_set1_epi32(ch));
-        const __m512 a = _mm512_mask_i32gather_ps(zero, positive, ia, lut.entries, 4);
-        const __m512 b = _mm512_mask_i32gather_ps(
-            zero, positive, _mm512_add_epi32(ia, _mm512_set1_epi32(4)), lut.entries, 4);
-        __m512 x = _mm512_maskz_mov_ps(positive, lerpLanes(a, b, f));
+        __m512 x = _mm512_maskz_mov_ps(positive, lerpLanes(pair[0][ch], pair[1][ch], f));
         x = _mm512_mask_mov_ps(x, low, _mm512_set1_ps(lut.entries[ch]));
         x = _mm512_mask_mov_ps(
             x, high, _mm512_set1_ps(lut.entries[lastEntry + static_cast<std::size_t>(ch)]));

@@ -20,7 +20,7 @@ namespace focal::kernel {
 //         const std::uint8_t* hardMask() (what pre() tests, when that is all it does, or null);
 //         bool chunkOpacity(ChunkClassify&) (true when the chunk can compute m * post() too,
 //         after filling in what it needs).
-// The float / int16 path samples interior cells 16 at a time (sampleChunk, bit for bit the
+// The float / int16 path samples interior cells in packed runs (sampleRun, bit for bit the
 // scalar f) and composites them in order, so the picture is the same with SIMD on or off.
 template <typename T, typename V, typename Policy>
 inline void compositeCells(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, const Segment& seg,
@@ -114,29 +114,36 @@ inline void compositeCells(const FrameKernel<T, V>& fk, const RayKernel<T>& ray,
                         classify.gradScale = fk.features->gradientScale();
                     }
                 }
-                ChunkSamples s;
-                for (std::int64_t k = i0; k <= i1; k += kChunkCells) {
-                    const int n = static_cast<int>(std::min<std::int64_t>(kChunkCells, i1 - k + 1));
-                    sampleChunk(cr, k, n, hullLo, hullHi, classifyIn, s);
-                    // Cells outside the hull classify to alpha 0 and add nothing: pass them.
-                    for (std::uint32_t m = s.candidates; m != 0; m &= m - 1) {
-                        const int i = std::countr_zero(m);
-                        const Vec3<T> p(s.px[i], s.py[i], s.pz[i]);
+                // Runs of up to 64 cells when a hard mask thins them (packed gathers pay off);
+                // 16 otherwise, so a terminating ray wastes at most one chunk of samples.
+                const int runCells = cr.mask != nullptr ? kRunCells : kChunkCells;
+                RunSamples s;
+                for (std::int64_t k = i0; k <= i1; k += runCells) {
+                    const int n = static_cast<int>(std::min<std::int64_t>(runCells, i1 - k + 1));
+                    sampleRun(cr, k, n, hullLo, hullHi, classifyIn, s);
+                    // Cells outside the hull classify to alpha 0 and add nothing: not in s.
+                    for (int slot = 0; slot < s.count; ++slot) {
+                        const int i = s.cell[slot];
+                        const Vec3<T> p(s.px[slot], s.py[slot], s.pz[slot]);
                         const LatticeCell c = cells.cell(k + i);
-                        const bool classified = classifyIn != nullptr && ((s.exact >> i) & 1u) == 0;
+                        const bool classified =
+                            classifyIn != nullptr && ((s.exact >> slot) & 1u) == 0;
                         bool go = true;
                         if (!classified) {
-                            go = body(c, p, [&] { return cls(s.value[i], p); });
+                            go = body(c, p, [&] { return cls(s.value[slot], p); });
                         } else if (chunkOpacity) {
                             const bool haveG = classify.gradient != nullptr;
-                            go = emit(c, p, Vec3<T>(s.red[i], s.green[i], s.blue[i]), s.alpha[i],
-                                      haveG ? Vec3<T>(s.gx[i], s.gy[i], s.gz[i]) : Vec3<T>(0),
-                                      haveG);
+                            go = emit(
+                                c, p, Vec3<T>(s.red[slot], s.green[slot], s.blue[slot]),
+                                s.alpha[slot],
+                                haveG ? Vec3<T>(s.gx[slot], s.gy[slot], s.gz[slot]) : Vec3<T>(0),
+                                haveG);
                         } else {
                             go = body(
                                 c, p,
                                 [&] {
-                                    return Vec4<T>(s.red[i], s.green[i], s.blue[i], s.opacity[i]);
+                                    return Vec4<T>(s.red[slot], s.green[slot], s.blue[slot],
+                                                   s.opacity[slot]);
                                 },
                                 cr.mask != nullptr);
                         }

@@ -353,7 +353,7 @@ inline ChunkRay chunkRay(const VoxelSampler<std::int16_t, float>& field,
                     hardMask};
 }
 
-// Visits cells k0..k1 of a run in order, the interior ones 16 at a time through sampleChunk on the
+// Visits cells k0..k1 of a run in order, the interior ones in packed runs through sampleRun on the
 // float / int16 path: chunkCell(const LatticeCell&, const Vec3<T>& p, T value) -> bool for each
 // candidate cell (the others are passed: the caller's hull and mask say they change nothing),
 // cell(const LatticeCell&, const Vec3<T>& p) -> bool for the two clipped end cells and on the
@@ -371,14 +371,16 @@ inline bool visitRunChunked(const VoxelSampler<V, T>& field, const RayKernel<T>&
                 return false;
             }
             const ChunkRay cr = chunkRay(field, ray, hardMask);
-            ChunkSamples s;
-            for (std::int64_t k = i0; k <= i1; k += kChunkCells) {
-                const int n = static_cast<int>(std::min<std::int64_t>(kChunkCells, i1 - k + 1));
-                sampleChunk(cr, k, n, hullLo, hullHi, nullptr, s);
-                for (std::uint32_t m = s.candidates; m != 0; m &= m - 1) {
-                    const int i = std::countr_zero(m);
-                    if (!chunkCell(cells.cell(k + i), Vec3<T>(s.px[i], s.py[i], s.pz[i]),
-                                   s.value[i])) {
+            // Longer runs when a hard mask thins them (packed gathers), else one chunk.
+            const int runCells = hardMask != nullptr ? kRunCells : kChunkCells;
+            RunSamples s;
+            for (std::int64_t k = i0; k <= i1; k += runCells) {
+                const int n = static_cast<int>(std::min<std::int64_t>(runCells, i1 - k + 1));
+                sampleRun(cr, k, n, hullLo, hullHi, nullptr, s);
+                for (int slot = 0; slot < s.count; ++slot) {
+                    const int i = s.cell[slot];
+                    if (!chunkCell(cells.cell(k + i), Vec3<T>(s.px[slot], s.py[slot], s.pz[slot]),
+                                   s.value[slot])) {
                         counters.cellsSampled += static_cast<std::uint64_t>(i + 1);
                         counters.cellsTerminated +=
                             static_cast<std::uint64_t>(cells.range.last - (k + i));

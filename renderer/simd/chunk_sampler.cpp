@@ -3,6 +3,7 @@
 // no FMA contraction (-ffp-contract=off for the renderer), so the lanes equal the scalar code.
 #include "renderer/simd/chunk_sampler.h"
 
+#include <algorithm>
 #include <atomic>
 #include <bit>
 #include <cmath>
@@ -63,7 +64,8 @@ glm::vec3 gradientScalar(const ChunkRay& r, const ChunkClassify& c, float x, flo
     return out;
 }
 
-void classifyScalar(const ChunkRay& ray, const ChunkClassify& c, int i, ChunkSamples& out) {
+template <typename Samples>
+void classifyScalar(const ChunkRay& ray, const ChunkClassify& c, int i, Samples& out) {
     const TfLut::Tables& lut = c.lut;
     const float v = out.value[i];
     const float t = (v - lut.lo) * lut.invStep;
@@ -83,7 +85,7 @@ void classifyScalar(const ChunkRay& ray, const ChunkClassify& c, int i, ChunkSam
         const auto cell = static_cast<std::size_t>(t);
         const std::int32_t state = lut.state[cell];
         if (state == static_cast<std::int32_t>(TfLut::CellState::Mixed)) {
-            out.exact |= 1u << static_cast<unsigned>(i);
+            out.exact |= decltype(out.exact){1} << static_cast<unsigned>(i);
             return;
         }
         if (state == static_cast<std::int32_t>(TfLut::CellState::Positive)) {
@@ -117,28 +119,11 @@ void classifyScalar(const ChunkRay& ray, const ChunkClassify& c, int i, ChunkSam
     out.alpha[i] = fastCorrectOpacity(ap, c.cellOverHRef);
 }
 
-// Lane i of the scalar twin: position, hard mask, value, candidate bit, classification.
-void sampleLane(const ChunkRay& r, std::int64_t k0, int i, float valueLo, float valueHi,
-                const ChunkClassify* classify, ChunkSamples& out) {
-    const double mid = (static_cast<double>(k0 + i) + 0.5 + r.jitter) * r.stepMm;
-    const auto t = static_cast<float>(mid);
-    const float p[3] = {r.ox + t * r.dx, r.oy + t * r.dy, r.oz + t * r.dz};
+// f(p) of VoxelSampler on the int16 field.
+float valueScalar(const ChunkRay& r, const float p[3]) {
     const float hi[3] = {r.hx, r.hy, r.hz};
     const int n[3] = {r.nx, r.ny, r.nz};
     const std::ptrdiff_t stride[3] = {1, r.sy, r.sz};
-    out.px[i] = p[0];
-    out.py[i] = p[1];
-    out.pz[i] = p[2];
-    if (r.mask != nullptr) {
-        std::ptrdiff_t m = 0;
-        for (int a = 0; a < 3; ++a) {
-            const float c = clampOrZero(p[a], hi[a]);
-            m += static_cast<std::ptrdiff_t>(static_cast<int>(c + 0.5f)) * stride[a];
-        }
-        if (r.mask[m] == 0) {
-            return;  // not a candidate; its value is not needed
-        }
-    }
     std::ptrdiff_t base = 0;
     std::ptrdiff_t d[3];
     float f[3];
@@ -158,7 +143,31 @@ void sampleLane(const ChunkRay& r, std::int64_t k0, int i, float valueLo, float 
     const float c11 = lerpF(at(d[1] + d[2]), at(d[0] + d[1] + d[2]), f[0]);
     const float c0 = lerpF(c00, c10, f[1]);
     const float c1 = lerpF(c01, c11, f[1]);
-    const float v = lerpF(c0, c1, f[2]);
+    return lerpF(c0, c1, f[2]);
+}
+
+// Lane i of the scalar twin: position, hard mask, value, candidate bit, classification.
+void sampleLane(const ChunkRay& r, std::int64_t k0, int i, float valueLo, float valueHi,
+                const ChunkClassify* classify, ChunkSamples& out) {
+    const double mid = (static_cast<double>(k0 + i) + 0.5 + r.jitter) * r.stepMm;
+    const auto t = static_cast<float>(mid);
+    const float p[3] = {r.ox + t * r.dx, r.oy + t * r.dy, r.oz + t * r.dz};
+    const float hi[3] = {r.hx, r.hy, r.hz};
+    const std::ptrdiff_t stride[3] = {1, r.sy, r.sz};
+    out.px[i] = p[0];
+    out.py[i] = p[1];
+    out.pz[i] = p[2];
+    if (r.mask != nullptr) {
+        std::ptrdiff_t m = 0;
+        for (int a = 0; a < 3; ++a) {
+            const float c = clampOrZero(p[a], hi[a]);
+            m += static_cast<std::ptrdiff_t>(static_cast<int>(c + 0.5f)) * stride[a];
+        }
+        if (r.mask[m] == 0) {
+            return;  // not a candidate; its value is not needed
+        }
+    }
+    const float v = valueScalar(r, p);
     out.value[i] = v;
     if (v >= valueLo && v <= valueHi) {
         out.candidates |= 1u << static_cast<unsigned>(i);
@@ -174,6 +183,41 @@ void sampleScalar(const ChunkRay& r, std::int64_t k0, int count, float valueLo, 
     out.candidates = 0;
     for (int i = 0; i < count; ++i) {
         sampleLane(r, k0, i, valueLo, valueHi, classify, out);
+    }
+}
+
+// sampleRun's scalar twin: sampleScalar chunk by chunk, candidates copied to slots in order.
+void sampleRunScalar(const ChunkRay& r, std::int64_t k0, int count, float valueLo, float valueHi,
+                     const ChunkClassify* classify, RunSamples& out) {
+    out.count = 0;
+    out.exact = 0;
+    ChunkSamples c;
+    for (int c0 = 0; c0 < count; c0 += kChunkCells) {
+        sampleScalar(r, k0 + c0, std::min(kChunkCells, count - c0), valueLo, valueHi, classify, c);
+        for (std::uint32_t m = c.candidates; m != 0; m &= m - 1) {
+            const int i = std::countr_zero(m);
+            const int slot = out.count++;
+            out.cell[slot] = static_cast<std::uint8_t>(c0 + i);
+            out.px[slot] = c.px[i];
+            out.py[slot] = c.py[i];
+            out.pz[slot] = c.pz[i];
+            out.value[slot] = c.value[i];
+            if (classify == nullptr) {
+                continue;
+            }
+            if (((c.exact >> i) & 1u) != 0) {
+                out.exact |= std::uint64_t{1} << static_cast<unsigned>(slot);
+                continue;
+            }
+            out.red[slot] = c.red[i];
+            out.green[slot] = c.green[i];
+            out.blue[slot] = c.blue[i];
+            out.opacity[slot] = c.opacity[i];
+            out.alpha[slot] = c.alpha[i];
+            out.gx[slot] = c.gx[i];
+            out.gy[slot] = c.gy[i];
+            out.gz[slot] = c.gz[i];
+        }
     }
 }
 
@@ -414,11 +458,13 @@ __attribute__((target("avx512f"))) inline __m512 silhouetteLanes(const ChunkClas
     return _mm512_mask_blend_ps(ok, _mm512_set1_ps(c.kn), s);
 }
 
-__attribute__((target("avx512f"))) void classifyLanes(const ChunkClassify& c, __m512 v,
-                                                      __mmask16 lanes, const AxisLanes& ax,
-                                                      const AxisLanes& ay, const AxisLanes& az,
-                                                      __m512i base, __m512i dy, __m512i dz,
-                                                      ChunkSamples& out) {
+// Classifies lanes into out's arrays from index `at` on; returns the Mixed lanes.
+template <typename Samples>
+__attribute__((target("avx512f"))) __mmask16 classifyLanes(const ChunkClassify& c, __m512 v,
+                                                           __mmask16 lanes, const AxisLanes& ax,
+                                                           const AxisLanes& ay, const AxisLanes& az,
+                                                           __m512i base, __m512i dy, __m512i dz,
+                                                           Samples& out, int at) {
     const TfLut::Tables& lut = c.lut;
     const __m512 zero = _mm512_setzero_ps();
     const __m512 t =
@@ -466,18 +512,18 @@ __attribute__((target("avx512f"))) void classifyLanes(const ChunkClassify& c, __
             x, high, _mm512_set1_ps(lut.entries[lastEntry + static_cast<std::size_t>(ch)]));
         rgba[ch] = x;
     }
-    _mm512_storeu_ps(out.red, rgba[0]);
-    _mm512_storeu_ps(out.green, rgba[1]);
-    _mm512_storeu_ps(out.blue, rgba[2]);
-    _mm512_storeu_ps(out.opacity, rgba[3]);
+    _mm512_storeu_ps(out.red + at, rgba[0]);
+    _mm512_storeu_ps(out.green + at, rgba[1]);
+    _mm512_storeu_ps(out.blue + at, rgba[2]);
+    _mm512_storeu_ps(out.opacity + at, rgba[3]);
     const __mmask16 visible = _mm512_cmp_ps_mask(rgba[3], zero, _CMP_GT_OQ);
     __m512 ap = _mm512_mul_ps(rgba[3], _mm512_set1_ps(c.opacityFactor));
     if (c.gradient != nullptr) {
         __m512 g[3];
         gradientLanes(c, ax, ay, az, base, dy, dz, static_cast<__mmask16>(visible & lanes), g);
-        _mm512_storeu_ps(out.gx, g[0]);
-        _mm512_storeu_ps(out.gy, g[1]);
-        _mm512_storeu_ps(out.gz, g[2]);
+        _mm512_storeu_ps(out.gx + at, g[0]);
+        _mm512_storeu_ps(out.gy + at, g[1]);
+        _mm512_storeu_ps(out.gz + at, g[2]);
         if (c.silhouette) {
             ap = _mm512_mul_ps(ap, silhouetteLanes(c, g));
         }
@@ -485,17 +531,14 @@ __attribute__((target("avx512f"))) void classifyLanes(const ChunkClassify& c, __
     const __m512 one = _mm512_set1_ps(1.0f);
     ap = _mm512_maskz_mov_ps(_mm512_cmp_ps_mask(ap, zero, _CMP_GE_OQ), ap);
     ap = _mm512_mask_blend_ps(_mm512_cmp_ps_mask(ap, one, _CMP_GT_OQ), ap, one);
-    _mm512_storeu_ps(out.alpha, _mm512_maskz_mov_ps(visible, correctLanes(ap, c.cellOverHRef)));
-    out.exact = mixed;
+    _mm512_storeu_ps(out.alpha + at,
+                     _mm512_maskz_mov_ps(visible, correctLanes(ap, c.cellOverHRef)));
+    return mixed;
 }
 
-__attribute__((target("avx512f"))) void sampleAvx512(const ChunkRay& r, std::int64_t k0, int count,
-                                                     float valueLo, float valueHi,
-                                                     const ChunkClassify* classify,
-                                                     ChunkSamples& out) {
-    const __mmask16 live = count >= kChunkCells
-                               ? static_cast<__mmask16>(0xFFFF)
-                               : static_cast<__mmask16>((1u << static_cast<unsigned>(count)) - 1u);
+// p_i = o + float(((k0 + i) + 1/2 + j) h) d for the 16 lanes, as RayKernel::at.
+__attribute__((target("avx512f"))) inline void positionLanes(const ChunkRay& r, std::int64_t k0,
+                                                             __m512& px, __m512& py, __m512& pz) {
     const __m512d kd = _mm512_set1_pd(static_cast<double>(k0));
     const __m512d half = _mm512_set1_pd(0.5);
     const __m512d jit = _mm512_set1_pd(r.jitter);
@@ -506,62 +549,208 @@ __attribute__((target("avx512f"))) void sampleAvx512(const ChunkRay& r, std::int
     const __m256 tHi = _mm512_cvtpd_ps(midLanes(kd, iotaHi, half, jit, h));
     const __m512 t = _mm512_castpd_ps(_mm512_insertf64x4(
         _mm512_castpd256_pd512(_mm256_castps_pd(tLo)), _mm256_castps_pd(tHi), 1));
-    const __m512 px = _mm512_add_ps(_mm512_set1_ps(r.ox), _mm512_mul_ps(t, _mm512_set1_ps(r.dx)));
-    const __m512 py = _mm512_add_ps(_mm512_set1_ps(r.oy), _mm512_mul_ps(t, _mm512_set1_ps(r.dy)));
-    const __m512 pz = _mm512_add_ps(_mm512_set1_ps(r.oz), _mm512_mul_ps(t, _mm512_set1_ps(r.dz)));
+    px = _mm512_add_ps(_mm512_set1_ps(r.ox), _mm512_mul_ps(t, _mm512_set1_ps(r.dx)));
+    py = _mm512_add_ps(_mm512_set1_ps(r.oy), _mm512_mul_ps(t, _mm512_set1_ps(r.dy)));
+    pz = _mm512_add_ps(_mm512_set1_ps(r.oz), _mm512_mul_ps(t, _mm512_set1_ps(r.dz)));
+}
+
+// The trilinear sampler's corner geometry at p, shared by the value and the gradient.
+struct CornerLanes {
+    AxisLanes ax, ay, az;
+    __m512i base, dy, dz;
+};
+
+__attribute__((target("avx512f"))) inline CornerLanes cornerLanes(const ChunkRay& r, __m512 px,
+                                                                  __m512 py, __m512 pz) {
+    CornerLanes c;
+    c.ax = axisLanes(px, r.hx, r.nx);
+    c.ay = axisLanes(py, r.hy, r.ny);
+    c.az = axisLanes(pz, r.hz, r.nz);
+    const auto sy = static_cast<int>(r.sy);
+    const auto sz = static_cast<int>(r.sz);
+    c.base = _mm512_add_epi32(
+        c.ax.index, _mm512_add_epi32(_mm512_mullo_epi32(c.ay.index, _mm512_set1_epi32(sy)),
+                                     _mm512_mullo_epi32(c.az.index, _mm512_set1_epi32(sz))));
+    c.dy = _mm512_maskz_mov_epi32(c.ay.next, _mm512_set1_epi32(sy));
+    c.dz = _mm512_maskz_mov_epi32(c.az.next, _mm512_set1_epi32(sz));
+    return c;
+}
+
+// f(p) on the lanes, as VoxelSampler: x pairs by one gather each, then x, y, z lerps.
+__attribute__((target("avx512f"))) inline __m512 valueLanes(const ChunkRay& r, const CornerLanes& c,
+                                                            __mmask16 lanes) {
+    __m512 v000, v100, v010, v110, v001, v101, v011, v111;
+    pairLanes(r.data, c.base, c.ax.next, lanes, v000, v100);
+    pairLanes(r.data, _mm512_add_epi32(c.base, c.dy), c.ax.next, lanes, v010, v110);
+    pairLanes(r.data, _mm512_add_epi32(c.base, c.dz), c.ax.next, lanes, v001, v101);
+    pairLanes(r.data, _mm512_add_epi32(c.base, _mm512_add_epi32(c.dy, c.dz)), c.ax.next, lanes,
+              v011, v111);
+    const __m512 c00 = lerpLanes(v000, v100, c.ax.f);
+    const __m512 c10 = lerpLanes(v010, v110, c.ax.f);
+    const __m512 c01 = lerpLanes(v001, v101, c.ax.f);
+    const __m512 c11 = lerpLanes(v011, v111, c.ax.f);
+    const __m512 c0 = lerpLanes(c00, c10, c.ay.f);
+    const __m512 c1 = lerpLanes(c01, c11, c.ay.f);
+    return lerpLanes(c0, c1, c.az.f);
+}
+
+__attribute__((target("avx512f"))) inline __mmask16 liveLanes(int count) {
+    return count >= kChunkCells ? static_cast<__mmask16>(0xFFFF)
+                                : static_cast<__mmask16>((1u << static_cast<unsigned>(count)) - 1u);
+}
+
+__attribute__((target("avx512f"))) void sampleAvx512(const ChunkRay& r, std::int64_t k0, int count,
+                                                     float valueLo, float valueHi,
+                                                     const ChunkClassify* classify,
+                                                     ChunkSamples& out) {
+    const __mmask16 live = liveLanes(count);
+    __m512 px, py, pz;
+    positionLanes(r, k0, px, py, pz);
     __mmask16 lanes = live;
     if (r.mask != nullptr) {
         lanes = static_cast<__mmask16>(lanes & nearestMaskLanes(r, px, py, pz, live));
     }
+    _mm512_mask_storeu_ps(out.px, live, px);
+    _mm512_mask_storeu_ps(out.py, live, py);
+    _mm512_mask_storeu_ps(out.pz, live, pz);
+    out.candidates = 0;
+    out.exact = 0;
     if (std::popcount(static_cast<unsigned>(lanes)) < kMinGatherLanes) {
-        _mm512_mask_storeu_ps(out.px, live, px);
-        _mm512_mask_storeu_ps(out.py, live, py);
-        _mm512_mask_storeu_ps(out.pz, live, pz);
-        out.candidates = 0;
-        out.exact = 0;
         for (unsigned m = lanes; m != 0; m &= m - 1) {
             sampleLane(r, k0, std::countr_zero(m), valueLo, valueHi, classify, out);
         }
         return;
     }
-    const AxisLanes ax = axisLanes(px, r.hx, r.nx);
-    const AxisLanes ay = axisLanes(py, r.hy, r.ny);
-    const AxisLanes az = axisLanes(pz, r.hz, r.nz);
-    const auto sy = static_cast<int>(r.sy);
-    const auto sz = static_cast<int>(r.sz);
-    const __m512i base = _mm512_add_epi32(
-        ax.index, _mm512_add_epi32(_mm512_mullo_epi32(ay.index, _mm512_set1_epi32(sy)),
-                                   _mm512_mullo_epi32(az.index, _mm512_set1_epi32(sz))));
-    const __m512i dy = _mm512_maskz_mov_epi32(ay.next, _mm512_set1_epi32(sy));
-    const __m512i dz = _mm512_maskz_mov_epi32(az.next, _mm512_set1_epi32(sz));
-    __m512 v000, v100, v010, v110, v001, v101, v011, v111;
-    pairLanes(r.data, base, ax.next, lanes, v000, v100);
-    pairLanes(r.data, _mm512_add_epi32(base, dy), ax.next, lanes, v010, v110);
-    pairLanes(r.data, _mm512_add_epi32(base, dz), ax.next, lanes, v001, v101);
-    pairLanes(r.data, _mm512_add_epi32(base, _mm512_add_epi32(dy, dz)), ax.next, lanes, v011, v111);
-    const __m512 c00 = lerpLanes(v000, v100, ax.f);
-    const __m512 c10 = lerpLanes(v010, v110, ax.f);
-    const __m512 c01 = lerpLanes(v001, v101, ax.f);
-    const __m512 c11 = lerpLanes(v011, v111, ax.f);
-    const __m512 c0 = lerpLanes(c00, c10, ay.f);
-    const __m512 c1 = lerpLanes(c01, c11, ay.f);
-    _mm512_mask_storeu_ps(out.px, live, px);
-    _mm512_mask_storeu_ps(out.py, live, py);
-    _mm512_mask_storeu_ps(out.pz, live, pz);
-    const __m512 v = lerpLanes(c0, c1, az.f);
+    const CornerLanes cl = cornerLanes(r, px, py, pz);
+    const __m512 v = valueLanes(r, cl, lanes);
     _mm512_mask_storeu_ps(out.value, live, v);
     const __mmask16 lo = _mm512_mask_cmp_ps_mask(lanes, v, _mm512_set1_ps(valueLo), _CMP_GE_OQ);
     out.candidates = _mm512_mask_cmp_ps_mask(lo, v, _mm512_set1_ps(valueHi), _CMP_LE_OQ);
-    out.exact = 0;
     if (classify != nullptr && out.candidates != 0) {
         if (std::popcount(out.candidates) < kMinGatherLanes) {
             for (std::uint32_t m = out.candidates; m != 0; m &= m - 1) {
                 classifyScalar(r, *classify, std::countr_zero(m), out);
             }
         } else {
-            classifyLanes(*classify, v, static_cast<__mmask16>(out.candidates), ax, ay, az, base,
-                          dy, dz, out);
+            out.exact = classifyLanes(*classify, v, static_cast<__mmask16>(out.candidates), cl.ax,
+                                      cl.ay, cl.az, cl.base, cl.dy, cl.dz, out, 0);
         }
+    }
+}
+
+// sampleRun: three packing stages so that each gather works on up to 16 useful lanes.
+//   A: positions of every cell, the hard mask; the cells that pass are packed.
+//   B: values of the packed cells; the candidates (hull test) are packed again, into `out`.
+//   C: classification of the packed candidates.
+// Lane arithmetic is the chunk path's (the same helpers), so the bits are the scalar twin's.
+__attribute__((target("avx512f"))) void sampleRunAvx512(const ChunkRay& r, std::int64_t k0,
+                                                        int count, float valueLo, float valueHi,
+                                                        const ChunkClassify* classify,
+                                                        RunSamples& out) {
+    const __m512i iota = _mm512_set_epi32(15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0);
+    alignas(64) std::int32_t cellB[kRunCells + kChunkCells];
+    int nB = 0;
+    // B on 16 lanes: values, hull test, candidates appended to `out`.
+    auto values = [&](__m512 px, __m512 py, __m512 pz, __m512i cell, __mmask16 lanes)
+        __attribute__((target("avx512f"))) {
+        const __m512 v = valueLanes(r, cornerLanes(r, px, py, pz), lanes);
+        const __mmask16 lo = _mm512_mask_cmp_ps_mask(lanes, v, _mm512_set1_ps(valueLo), _CMP_GE_OQ);
+        const __mmask16 cand = _mm512_mask_cmp_ps_mask(lo, v, _mm512_set1_ps(valueHi), _CMP_LE_OQ);
+        _mm512_mask_compressstoreu_ps(out.px + nB, cand, px);
+        _mm512_mask_compressstoreu_ps(out.py + nB, cand, py);
+        _mm512_mask_compressstoreu_ps(out.pz + nB, cand, pz);
+        _mm512_mask_compressstoreu_ps(out.value + nB, cand, v);
+        _mm512_mask_compressstoreu_epi32(cellB + nB, cand, cell);
+        nB += std::popcount(static_cast<unsigned>(cand));
+    };
+    // B on fewer lanes than pay for gathers: the scalar twin.
+    auto valuesScalar = [&](const float* px, const float* py, const float* pz,
+                            const std::int32_t* cell, unsigned lanes) {
+        for (unsigned m = lanes; m != 0; m &= m - 1) {
+            const int i = std::countr_zero(m);
+            const float p[3] = {px[i], py[i], pz[i]};
+            const float v = valueScalar(r, p);
+            if (v >= valueLo && v <= valueHi) {
+                out.px[nB] = p[0];
+                out.py[nB] = p[1];
+                out.pz[nB] = p[2];
+                out.value[nB] = v;
+                cellB[nB++] = cell[i];
+            }
+        }
+    };
+    if (r.mask == nullptr) {
+        // Every cell is live: no packing before the values.
+        for (int g = 0; g < count; g += kChunkCells) {
+            const __mmask16 live = liveLanes(count - g);
+            __m512 px, py, pz;
+            positionLanes(r, k0 + g, px, py, pz);
+            const __m512i cell = _mm512_add_epi32(iota, _mm512_set1_epi32(g));
+            if (std::popcount(static_cast<unsigned>(live)) < kMinGatherLanes) {
+                alignas(64) float x[kChunkCells], y[kChunkCells], z[kChunkCells];
+                alignas(64) std::int32_t c[kChunkCells];
+                _mm512_store_ps(x, px);
+                _mm512_store_ps(y, py);
+                _mm512_store_ps(z, pz);
+                _mm512_store_si512(c, cell);
+                valuesScalar(x, y, z, c, live);
+            } else {
+                values(px, py, pz, cell, live);
+            }
+        }
+    } else {
+        // A: positions and the hard mask; the cells that pass are packed, then B on them.
+        alignas(64) float ax[kRunCells + kChunkCells];
+        alignas(64) float ay[kRunCells + kChunkCells];
+        alignas(64) float az[kRunCells + kChunkCells];
+        alignas(64) std::int32_t cellA[kRunCells + kChunkCells];
+        int nA = 0;
+        for (int g = 0; g < count; g += kChunkCells) {
+            const __mmask16 live = liveLanes(count - g);
+            __m512 px, py, pz;
+            positionLanes(r, k0 + g, px, py, pz);
+            const auto lanes = static_cast<__mmask16>(live & nearestMaskLanes(r, px, py, pz, live));
+            _mm512_mask_compressstoreu_ps(ax + nA, lanes, px);
+            _mm512_mask_compressstoreu_ps(ay + nA, lanes, py);
+            _mm512_mask_compressstoreu_ps(az + nA, lanes, pz);
+            _mm512_mask_compressstoreu_epi32(cellA + nA, lanes,
+                                             _mm512_add_epi32(iota, _mm512_set1_epi32(g)));
+            nA += std::popcount(static_cast<unsigned>(lanes));
+        }
+        for (int s = 0; s < nA; s += kChunkCells) {
+            const int m = std::min(kChunkCells, nA - s);
+            if (m < kMinGatherLanes) {
+                valuesScalar(ax + s, ay + s, az + s, cellA + s,
+                             (1u << static_cast<unsigned>(m)) - 1u);
+            } else {
+                values(_mm512_loadu_ps(ax + s), _mm512_loadu_ps(ay + s), _mm512_loadu_ps(az + s),
+                       _mm512_loadu_si512(cellA + s), liveLanes(m));
+            }
+        }
+    }
+    out.count = nB;
+    out.exact = 0;
+    for (int i = 0; i < nB; ++i) {
+        out.cell[i] = static_cast<std::uint8_t>(cellB[i]);
+    }
+    if (classify == nullptr) {
+        return;
+    }
+    for (int s = 0; s < nB; s += kChunkCells) {
+        const int m = std::min(kChunkCells, nB - s);
+        if (m < kMinGatherLanes) {
+            for (int i = s; i < s + m; ++i) {
+                classifyScalar(r, *classify, i, out);
+            }
+            continue;
+        }
+        const __mmask16 lanes = liveLanes(m);
+        const CornerLanes cl =
+            cornerLanes(r, _mm512_loadu_ps(out.px + s), _mm512_loadu_ps(out.py + s),
+                        _mm512_loadu_ps(out.pz + s));
+        const __mmask16 mixed = classifyLanes(*classify, _mm512_loadu_ps(out.value + s), lanes,
+                                              cl.ax, cl.ay, cl.az, cl.base, cl.dy, cl.dz, out, s);
+        out.exact |= static_cast<std::uint64_t>(mixed) << static_cast<unsigned>(s);
     }
 }
 
@@ -583,22 +772,36 @@ std::atomic<bool> g_simdEnabled{kSimdAvailable};
 
 }  // namespace
 
-void sampleChunk(const ChunkRay& ray, std::int64_t k0, int count, float valueLo, float valueHi,
-                 const ChunkClassify* classify, ChunkSamples& out) {
-#ifdef FOCAL_HAVE_AVX512_PATH
-    // int32 lane indices and exact double(k0) + lane: beyond these the scalar twin is used.
+// int32 lane indices and exact double(k0) + lane: beyond these the scalar twin is used.
+static bool chunkSimdFits(const ChunkRay& ray, std::int64_t k0, const ChunkClassify* classify) {
     constexpr std::int64_t kMaxExactK = std::int64_t{1} << 52;
     const double voxels = static_cast<double>(ray.sz) * static_cast<double>(ray.nz);
     const bool gradientFits =
         classify == nullptr || classify->gradient == nullptr || 6.0 * voxels < 2147483647.0;
-    const bool fits =
-        ray.nx >= 2 && voxels < 2147483647.0 && gradientFits && k0 > -kMaxExactK && k0 < kMaxExactK;
-    if (fits && g_simdEnabled.load(std::memory_order_relaxed)) {
+    return ray.nx >= 2 && voxels < 2147483647.0 && gradientFits && k0 > -kMaxExactK &&
+           k0 < kMaxExactK;
+}
+
+void sampleChunk(const ChunkRay& ray, std::int64_t k0, int count, float valueLo, float valueHi,
+                 const ChunkClassify* classify, ChunkSamples& out) {
+#ifdef FOCAL_HAVE_AVX512_PATH
+    if (chunkSimdFits(ray, k0, classify) && g_simdEnabled.load(std::memory_order_relaxed)) {
         sampleAvx512(ray, k0, count, valueLo, valueHi, classify, out);
         return;
     }
 #endif
     sampleScalar(ray, k0, count, valueLo, valueHi, classify, out);
+}
+
+void sampleRun(const ChunkRay& ray, std::int64_t k0, int count, float valueLo, float valueHi,
+               const ChunkClassify* classify, RunSamples& out) {
+#ifdef FOCAL_HAVE_AVX512_PATH
+    if (chunkSimdFits(ray, k0, classify) && g_simdEnabled.load(std::memory_order_relaxed)) {
+        sampleRunAvx512(ray, k0, count, valueLo, valueHi, classify, out);
+        return;
+    }
+#endif
+    sampleRunScalar(ray, k0, count, valueLo, valueHi, classify, out);
 }
 
 bool chunkSimdAvailable() {

@@ -72,7 +72,36 @@ struct ChunkSamples {
 void sampleChunk(const ChunkRay& ray, std::int64_t k0, int count, float valueLo, float valueHi,
                  const ChunkClassify* classify, ChunkSamples& out);
 
-// Whether sampleChunk runs the AVX-512 code; tests and the bench switch it off to compare.
+// The candidates among up to kRunCells consecutive interior cells, packed in cell order: slot s
+// holds cell k0 + cell[s] with what ChunkSamples holds for a candidate (and its classification
+// when one was asked for; bit s of `exact`: a Mixed LUT cell, left to the scalar code).
+constexpr int kRunCells = 64;
+struct RunSamples {
+    int count = 0;
+    std::uint8_t cell[kRunCells];
+    float px[kRunCells];
+    float py[kRunCells];
+    float pz[kRunCells];
+    float value[kRunCells];
+    float red[kRunCells];
+    float green[kRunCells];
+    float blue[kRunCells];
+    float opacity[kRunCells];
+    float alpha[kRunCells];
+    float gx[kRunCells];
+    float gy[kRunCells];
+    float gz[kRunCells];
+    std::uint64_t exact = 0;
+};
+// sampleChunk over count (1 ... kRunCells) cells, keeping the candidates only, with the same bits.
+// The AVX-512 path packs the cells that pass the hard mask, then the candidates, 16 to a vector
+// before the trilinear gathers and before the classification: with a sparse mask or a sparse TF
+// a gather works on whole vectors instead of a few live lanes.
+void sampleRun(const ChunkRay& ray, std::int64_t k0, int count, float valueLo, float valueHi,
+               const ChunkClassify* classify, RunSamples& out);
+
+// Whether sampleChunk and sampleRun run the AVX-512 code; tests and the bench switch it off to
+// compare.
 bool chunkSimdAvailable();
 bool chunkSimdEnabled();
 void setChunkSimdEnabled(bool enabled);  // no effect when not available

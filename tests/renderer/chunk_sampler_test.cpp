@@ -1,6 +1,7 @@
 // The chunked sampling path (simd/chunk_sampler) against the scalar code it must equal bit for
 // bit: positions, trilinear values, candidates, the LUT classification and the hard-mask test,
-// on random rays through int16 volumes with borders and clamping; the log2/exp2 series' accuracy.
+// packed runs, on random rays through int16 volumes with borders and clamping; the log2/exp2
+// series' accuracy.
 #include "renderer/simd/chunk_sampler.h"
 
 #include <gtest/gtest.h>
@@ -173,6 +174,93 @@ TEST(ChunkSampler, SimdEqualsScalarForValuesClassificationAndMask) {
         expectSameBits(ray, k0, count, -1e30f, 1e30f, nullptr);
         expectSameBits(ray, k0, count, 90.0f, 3100.0f, &c);
     }
+}
+
+// sampleRun (packed, SIMD or scalar) against sampleChunk's scalar twin chunk by chunk: the same
+// candidates in cell order with the same bits, for runs of 1 ... 64 cells, mask and TF on or off.
+void expectRunEqualsChunks(const ChunkRay& ray, std::int64_t k0, int count, float lo, float hi,
+                           const ChunkClassify* classify, bool simd) {
+    using kernel::RunSamples;
+    RunSamples run;
+    kernel::setChunkSimdEnabled(simd);
+    kernel::sampleRun(ray, k0, count, lo, hi, classify, run);
+    kernel::setChunkSimdEnabled(false);
+    int slot = 0;
+    auto same = [](float a, float b) {
+        return std::bit_cast<std::uint32_t>(a) == std::bit_cast<std::uint32_t>(b);
+    };
+    for (int c0 = 0; c0 < count; c0 += kChunkCells) {
+        ChunkSamples chunk;
+        kernel::sampleChunk(ray, k0 + c0, std::min(kChunkCells, count - c0), lo, hi, classify,
+                            chunk);
+        for (std::uint32_t m = chunk.candidates; m != 0; m &= m - 1, ++slot) {
+            const int i = std::countr_zero(m);
+            ASSERT_LT(slot, run.count);
+            ASSERT_EQ(run.cell[slot], c0 + i);
+            ASSERT_TRUE(same(run.px[slot], chunk.px[i]) && same(run.py[slot], chunk.py[i]) &&
+                        same(run.pz[slot], chunk.pz[i]));
+            ASSERT_TRUE(same(run.value[slot], chunk.value[i])) << "cell " << c0 + i;
+            if (classify == nullptr) {
+                continue;
+            }
+            const bool mixed = ((chunk.exact >> i) & 1u) != 0;
+            ASSERT_EQ(((run.exact >> slot) & 1u) != 0, mixed);
+            if (mixed) {
+                continue;
+            }
+            ASSERT_TRUE(
+                same(run.red[slot], chunk.red[i]) && same(run.green[slot], chunk.green[i]) &&
+                same(run.blue[slot], chunk.blue[i]) && same(run.opacity[slot], chunk.opacity[i]));
+            ASSERT_TRUE(same(run.alpha[slot], chunk.alpha[i])) << "cell " << c0 + i;
+            if (classify->gradient != nullptr && chunk.opacity[i] > 0.0f) {
+                ASSERT_TRUE(same(run.gx[slot], chunk.gx[i]) && same(run.gy[slot], chunk.gy[i]) &&
+                            same(run.gz[slot], chunk.gz[i]));
+            }
+        }
+    }
+    ASSERT_EQ(slot, run.count);
+    kernel::setChunkSimdEnabled(true);
+}
+
+TEST(ChunkSampler, PackedRunsEqualTheChunksCandidateByCandidate) {
+    const Scene s = phantomScene(ivec3(40, 33, 21));
+    const TfLut lut(tfPresetAnchorVtk());
+    std::mt19937 rng(23);
+    int candidates[2] = {0, 0};  // without, with the hard mask
+    for (int trial = 0; trial < 400; ++trial) {
+        ChunkRay ray = randomRay(*s.volume, rng);
+        if (trial % 2 == 1) {
+            ray.mask = s.features->maskData();
+        }
+        ChunkClassify c;
+        c.lut = lut.tables();
+        c.opacityFactor = 0.8f;
+        c.cellOverHRef = std::uniform_real_distribution<float>(0.01f, 6.0f)(rng);
+        if (trial % 3 != 0) {
+            c.gradient = s.features->gradientPart()->quantised.front().data();
+            c.gradScale = s.features->gradientScale();
+            const vec3 view = glm::normalize(vec3(ray.dx, ray.dy, ray.dz));
+            c.viewX = view.x;
+            c.viewY = view.y;
+            c.viewZ = view.z;
+            c.kn = 0.3f;
+            c.ks = 1.0f;
+            c.gradEps = s.features->epsilon();
+            c.exponent = trial % 7;
+            c.silhouette = trial % 5 != 0;
+        }
+        const int count = 1 + (trial * 7) % kernel::kRunCells;
+        const std::int64_t k0 = std::uniform_int_distribution<std::int64_t>(-20, 300)(rng);
+        for (const bool simd : {true, false}) {
+            expectRunEqualsChunks(ray, k0, count, -1e30f, 1e30f, nullptr, simd);
+            expectRunEqualsChunks(ray, k0, count, -500.0f, 3100.0f, &c, simd);
+        }
+        kernel::RunSamples run;
+        kernel::sampleRun(ray, k0, count, -500.0f, 3100.0f, &c, run);
+        candidates[trial % 2] += run.count;
+    }
+    EXPECT_GT(candidates[0], 200);  // the comparisons saw candidates, with and without the mask
+    EXPECT_GT(candidates[1], 20);
 }
 
 TEST(ChunkSampler, HardMaskCandidatesAreTheNearestMaskVoxels) {

@@ -525,7 +525,7 @@ json presetToJ(const Preset& p) {
                   {"height", p.image.height},
                   {"background", vec2j(p.image.background)}};
     j["camera"] = cameraToJ(p.cameraPlacement, p.camera);
-    j["sampling"] = {{"step_mm", jf(s.sampling.stepMm)},
+    j["sampling"] = {{"step_mm", s.sampling.stepAuto ? json("auto") : json(jf(s.sampling.stepMm))},
                      {"jitter", s.sampling.jitter},
                      {"early_termination", jf(s.sampling.earlyTerminationEps)},
                      {"reference", s.sampling.reference},
@@ -619,7 +619,18 @@ Preset presetFromJ(const Ctx& c, const json& root) {
     if (const json* v = top.get("sampling")) {
         const Obj o(c, *v, "sampling",
                     {"step_mm", "jitter", "early_termination", "reference", "seed"});
-        o.number("step_mm", s.sampling.stepMm, between(1e-6, 1e4));
+        // "auto": the context mode's default step (defaultStepVoxels x s_min); else h in mm.
+        if (const json* step = o.get("step_mm"); step != nullptr && step->is_string()) {
+            if (*step != "auto") {
+                fail(c, o.at("step_mm"),
+                     "expected " + between(1e-6, 1e4).text() + " (mm) or \"auto\", got " +
+                         got(*step));
+            }
+            s.sampling.stepAuto = true;
+        } else if (step != nullptr) {
+            s.sampling.stepAuto = false;
+            o.number("step_mm", s.sampling.stepMm, between(1e-6, 1e4));
+        }
         o.boolean("jitter", s.sampling.jitter);
         o.number("early_termination", s.sampling.earlyTerminationEps, kUnit);
         o.boolean("reference", s.sampling.reference);

@@ -140,13 +140,13 @@ bool setupFrame(const RenderInputs& in, const RenderSettings& settings, bool for
     SamplingSettings& smp = f.s.sampling;
     if (smp.reference) {
         f.doublePath = true;
-        f.stepMm = sMin / 16.0;
+        f.stepMm = resolvedStepMm(f.s, sMin);
         smp.jitter = false;
         smp.earlyTerminationEps = 0.0f;
         f.s.skip.bricks = false;
     } else {
         f.doublePath = forceDouble;
-        f.stepMm = std::fmax(static_cast<double>(smp.stepMm), 1e-4 * sMin);
+        f.stepMm = resolvedStepMm(f.s, sMin);
     }
     f.contextTf = in.contextTf != nullptr ? in.contextTf : &f.emptyTf;
     f.focalTf = in.focalTf != nullptr ? in.focalTf : f.contextTf;

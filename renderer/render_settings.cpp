@@ -1,4 +1,4 @@
-// Enum names and RenderSettings::validate() (METHOD §1, §3-§7 parameter ranges).
+// Enum names, RenderSettings::validate() and the default step (METHOD §1, §3-§7 parameter ranges).
 // A NaN or out-of-range value falls back to its default or to the nearest bound; each change is
 // reported as "field: was X, now Y" so that the CLI and the GUI can show it.
 #include "renderer/render_settings.h"
@@ -207,6 +207,19 @@ std::vector<std::string> RenderSettings::validate() {
                     std::to_string(skip.brickSize));
     }
     return w;
+}
+
+double defaultStepVoxels(ContextMode m) {
+    return m == ContextMode::Boundary ? 0.25 : 0.5;
+}
+
+double resolvedStepMm(const RenderSettings& s, double sMinMm) {
+    if (s.sampling.reference) {
+        return sMinMm / 16.0;
+    }
+    const double h = s.sampling.stepAuto ? defaultStepVoxels(s.context.mode) * sMinMm
+                                         : static_cast<double>(s.sampling.stepMm);
+    return std::fmax(h, 1e-4 * sMinMm);
 }
 
 }  // namespace focal

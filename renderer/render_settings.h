@@ -72,6 +72,9 @@ struct SamplingSettings {
     float earlyTerminationEps = 1.0f / 255.0f;  // stop when T <= eps; 0 disables
     bool reference = false;  // double, h = s_min/16, TF from control points, no jitter/term/skip
     std::uint32_t seed = 0;  // frame seed of the jitter hash
+    // h = defaultStepVoxels(context mode) * s_min instead of stepMm: the user-facing default
+    // (presets and the workbench), chosen from the bench's Pareto fronts (docs/BENCHMARKS.md).
+    bool stepAuto = false;
     bool operator==(const SamplingSettings&) const = default;
 };
 
@@ -160,5 +163,14 @@ struct RenderSettings {
     // Field by field (what the render service diffs to decide what to recast).
     bool operator==(const RenderSettings&) const = default;
 };
+
+// The default step in voxels of s_min for a context mode: the fastest point of the bench's step
+// sweep at RMSE <= 1/255 against the reference mode (liver CT, 512^2, docs/BENCHMARKS.md):
+// `boundary` 0.25 (its hard mask makes the midpoint rule first order); `dvr` 0.5; `dmip` and
+// `iso` reach 1/255 at no swept step and take 0.5 too; `off` renders the focal region: 0.5.
+double defaultStepVoxels(ContextMode m);
+// The h (mm) a frame samples with: s_min / 16 in reference mode, defaultStepVoxels * s_min with
+// stepAuto, else stepMm, never below 1e-4 s_min.
+double resolvedStepMm(const RenderSettings& s, double sMinMm);
 
 }  // namespace focal

@@ -144,9 +144,16 @@ std::string applySetting(AppState& state, const std::string& key, const std::str
         ++state.sceneVersion;
         return "";
     }
+    if (key == "sampling.step_mm" && value == "auto") {
+        scene.settings.sampling.stepAuto = true;
+        ++state.sceneVersion;
+        return "";
+    }
     if (key == "focal.size_mm" || key == "sampling.step_mm") {
         if (!parseNumber(value, number) || !(number > 0.0)) {
-            return key + ": expected a number > 0 (mm), got `" + value + "`";
+            return key + ": expected a number > 0 (mm)" +
+                   (key == "sampling.step_mm" ? std::string(" or auto") : std::string()) +
+                   ", got `" + value + "`";
         }
         if (key == "focal.size_mm") {
             Pose pose = scene.focal.pose();
@@ -154,6 +161,7 @@ std::string applySetting(AppState& state, const std::string& key, const std::str
             scene.focal.setPose(pose);
         } else {
             scene.settings.sampling.stepMm = float(number);
+            scene.settings.sampling.stepAuto = false;
         }
         ++state.sceneVersion;
         return "";

@@ -194,9 +194,19 @@ bool drawFocalPanel(AppState& state) {
 bool drawRenderingPanel(AppState& state) {
     RenderSettings& r = state.edit.scene.settings;
     bool changed = false;
+    changed |= ImGui::Checkbox("auto step", &r.sampling.stepAuto);
+    itemTooltip(
+        "h = the context mode's default step: 0.25 voxel (s_min) for boundary, 0.5 for the other "
+        "modes, the fastest points at RMSE <= 1/255 in docs/BENCHMARKS.md (METHOD §1).");
+    if (r.sampling.stepAuto && state.hasVolume()) {
+        ImGui::SameLine();
+        ImGui::TextDisabled("h = %.3f mm", resolvedStepMm(r, state.data.volume->minSpacingMm()));
+    }
+    ImGui::BeginDisabled(r.sampling.stepAuto);
     changed |= ImGui::SliderFloat("step mm", &r.sampling.stepMm, 0.05f, 4.0f, "%.2f",
                                   ImGuiSliderFlags_Logarithmic);
-    itemTooltip("Sample spacing h along the ray, mm (METHOD §1).");
+    ImGui::EndDisabled();
+    itemTooltip("Sample spacing h along the ray, mm (METHOD §1); used when auto step is off.");
     changed |= ImGui::Checkbox("jitter", &r.sampling.jitter);
     itemTooltip("Per-pixel lattice offset j from the pixel hash (METHOD §1).");
     ImGui::SameLine();

@@ -128,6 +128,7 @@ void expectPresetEq(const Preset& a, const Preset& b) {
     EXPECT_EQ(x.sampling.earlyTerminationEps, y.sampling.earlyTerminationEps);
     EXPECT_EQ(x.sampling.reference, y.sampling.reference);
     EXPECT_EQ(x.sampling.seed, y.sampling.seed);
+    EXPECT_EQ(x.sampling.stepAuto, y.sampling.stepAuto);
     EXPECT_EQ(x.context.mode, y.context.mode);
     EXPECT_EQ(x.context.front, y.context.front);
     EXPECT_EQ(x.context.ghostFactor, y.context.ghostFactor);
@@ -234,6 +235,24 @@ TEST(PresetIo, WrongTypesAreRefusedNamingTheField) {
     EXPECT_EQ(errorOf(R"({"version": 1, "context": []})"), "context: expected an object, got []");
     EXPECT_EQ(errorOf(R"({"version": 1, "skip": {"brick_size": 8.5}})"),
               "skip.brick_size: expected an integer in [2, 64], got 8.5");
+}
+
+TEST(PresetIo, StepAutoRoundTripsAndOtherStringsAreRefused) {
+    const PresetLoad a =
+        parsePreset(R"({"version": 1, "sampling": {"step_mm": "auto"}})", "auto.json");
+    EXPECT_TRUE(a.preset.settings.sampling.stepAuto);
+    const PresetLoad back = parsePreset(presetToJson(a.preset), "back.json");
+    EXPECT_TRUE(back.preset.settings.sampling.stepAuto);
+    const PresetLoad mm =
+        parsePreset(R"({"version": 1, "sampling": {"step_mm": 0.25}})", "mm.json");
+    EXPECT_FALSE(mm.preset.settings.sampling.stepAuto);
+    EXPECT_EQ(mm.preset.settings.sampling.stepMm, 0.25f);
+    EXPECT_EQ(
+        errorOf(R"({"version": 1, "sampling": {"step_mm": "fine"}})"),
+        R"(sampling.step_mm: expected a number in [1e-06, 10000] (mm) or "auto", got "fine")");
+    // --set overrides reach it too.
+    EXPECT_TRUE(parsePreset(R"({"version": 1})", "o.json", {"sampling.step_mm=auto"})
+                    .preset.settings.sampling.stepAuto);
 }
 
 TEST(PresetIo, UnknownEnumsListTheValidNames) {

@@ -57,6 +57,32 @@ TEST(CpuRenderer, OneAndEightThreadsGiveIdenticalBitsForEveryMode) {
     }
 }
 
+TEST(CpuRenderer, AutoStepIsTheModesDefaultInVoxels) {
+    const Scene& sc = phantomScene();
+    const double sMin = sc.volume->minSpacingMm();
+    EXPECT_EQ(defaultStepVoxels(ContextMode::Boundary), 0.25);
+    for (ContextMode mode :
+         {ContextMode::Boundary, ContextMode::Dmip, ContextMode::Iso, ContextMode::Dvr}) {
+        RenderSettings autoStep;
+        autoStep.context.mode = mode;
+        autoStep.sampling.stepAuto = true;
+        autoStep.sampling.stepMm = 3.0f;  // ignored with stepAuto
+        RenderSettings explicitStep = autoStep;
+        explicitStep.sampling.stepAuto = false;
+        explicitStep.sampling.stepMm = static_cast<float>(defaultStepVoxels(mode) * sMin);
+        EXPECT_NEAR(resolvedStepMm(autoStep, sMin), explicitStep.sampling.stepMm, 1e-6);
+        FrameStats sa, sb;
+        const Image a = sc.render(autoStep, 48, 48, &sa);
+        const Image b = sc.render(explicitStep, 48, 48, &sb);
+        EXPECT_EQ(sa.counters.cellsSampled, sb.counters.cellsSampled) << toString(mode);
+        EXPECT_LT(std::fabs(test::imageAlphaSum(a) - test::imageAlphaSum(b)), 1e-3)
+            << toString(mode);
+        RenderSettings reference = autoStep;
+        reference.sampling.reference = true;
+        EXPECT_EQ(resolvedStepMm(reference, sMin), sMin / 16.0);
+    }
+}
+
 TEST(CpuRenderer, EarlyTerminationSavesSamplesWithinItsThreshold) {
     Scene sc;
     const auto g = synthetic::centredGeometry(ivec3(32, 32, 32));

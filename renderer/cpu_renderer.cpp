@@ -254,6 +254,8 @@ RgbaT<T> tracePixel(const FrameKernel<T, V>& fk, const FrameSetup& f, const DRay
     RayKernel<T> rk;
     rk.oIdx = kernel::Vec3<T>(oIdx);
     rk.dIdx = kernel::Vec3<T>(dIdx);
+    rk.oIdxD = oIdx;
+    rk.dIdxD = dIdx;
     rk.dirWorld = kernel::Vec3<T>(wr.direction);
     rk.lattice = RayLattice(f.stepMm, jitter);
     rk.dIdxLength = glm::length(dIdx);

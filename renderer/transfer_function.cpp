@@ -450,9 +450,13 @@ TfLut::TfLut(const TransferFunction& tf, int cells) : m_tf(sanitised(tf)) {
         const double x0 = loF + stepF * i - 0.25 * stepF;
         const double x1 = loF + stepF * (i + 1) + 0.25 * stepF;
         const auto [anyZero, anyPositive] = alphaSigns(m_tf, bps, x0, x1);
-        m_state[static_cast<std::size_t>(i)] = !anyPositive ? CellState::AllZero
-                                               : !anyZero   ? CellState::Positive
-                                                            : CellState::Mixed;
+        // A breakpoint inside the cell is a kink the linear interpolation of its two entries
+        // misses (up to 0.005 in alpha on a 20 HU object edge, measured): evaluate it exactly.
+        const auto next = std::upper_bound(bps.begin(), bps.end(), x0);
+        const bool kink = next != bps.end() && *next < x1;
+        m_state[static_cast<std::size_t>(i)] = !anyPositive        ? CellState::AllZero
+                                               : !anyZero && !kink ? CellState::Positive
+                                                                   : CellState::Mixed;
     }
     m_state32.resize(m_state.size());
     for (std::size_t i = 0; i < m_state.size(); ++i) {

@@ -112,9 +112,9 @@ inline T correctOpacity(T alphaPerHRef, T cellOverHRef) {
 // control point and object edge), each marked AllZero, Positive or Mixed from the exact TF on
 // the cell widened by a quarter cell on each side (so float rounding of the cell index cannot
 // pick a wrong state). AllZero -> exactly transparent; Positive -> linear interpolation of the
-// two entries; Mixed (a zero/non-zero border inside) -> the exact evaluation. Hence lookup()
-// is exactly zero wherever the exact TF's alpha is zero. Outside [lo, hi] the TF is constant and
-// the end entries are returned. Immutable after construction; copyable.
+// two entries; Mixed (a zero/non-zero border or a TF breakpoint inside) -> the exact evaluation.
+// Hence lookup() is exactly zero wherever the exact TF's alpha is zero. Outside [lo, hi] the TF is
+// constant and the end entries are returned. Immutable after construction; copyable.
 class TfLut {
 public:
     static constexpr int kDefaultCells = 4096;

@@ -40,6 +40,11 @@ focal_add_gtest(golden_tests unit 300 renderer/golden_test.cpp LIBS focal_io foc
 target_compile_definitions(golden_tests PRIVATE FOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 focal_add_gtest(paper_figure_tests unit 300 renderer/paper_figures_test.cpp renderer/focal_objects_test.cpp LIBS focal_cli)
 target_compile_definitions(paper_figure_tests PRIVATE FOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# Float vs double (issue 7 item 5): the phantom (unit) and the liver CT presets (data, skipped without it).
+focal_add_gtest(precision_tests unit 300 renderer/precision_test.cpp LIBS focal_cli)
+target_compile_definitions(precision_tests PRIVATE FOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+focal_add_gtest(precision_data_tests data 600 renderer/precision_test.cpp LIBS focal_cli)
+target_compile_definitions(precision_data_tests PRIVATE FOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}" FOCAL_PRECISION_DATA=1)
 add_subdirectory(io)
 if(FOCAL_BUILD_BENCH)
     add_subdirectory(bench)

@@ -28,6 +28,7 @@
 #include "renderer/brick_grid.h"
 #include "renderer/cpu_renderer.h"
 #include "renderer/feature_volumes.h"
+#include "renderer/focal_footprint.h"
 #include "renderer/image_metrics.h"
 
 namespace focal::cli {
@@ -137,7 +138,10 @@ struct Variant {
 };
 
 // The double path at the settings' step for every pixel (jitter must be off: traceRay takes the
-// jitter explicitly and we pass 0), rows in parallel.
+// jitter explicitly and we pass 0), rows in parallel; then the focal outline, which traceRay does
+// not draw, over it as render() draws it (the same rim, the same float blend), so that the double
+// row shows the same picture: without it each rim pixel counted as a float-vs-double error of ~1
+// (paper-fig4/5/7: 250/255).
 Image renderDouble(const CpuRenderer& r, const RenderInputs& in, const RenderSettings& s, int w,
                    int h) {
     Image img(w, h);
@@ -149,6 +153,27 @@ Image renderDouble(const CpuRenderer& r, const RenderInputs& in, const RenderSet
                                 static_cast<float>(res.colour.b), static_cast<float>(res.colour.a));
         }
     });
+    RenderSettings v = s;
+    v.validate();
+    const FocalShape* shape = CpuRenderer::activeShape(in, v);
+    const int radius = outlineRadiusPx(v.focal.outlineWidthPx);
+    if (shape != nullptr && radius > 0) {
+        const PixelMask rim = outlineRim(focalFootprint(shape, *in.camera, w, h, radius), w, h,
+                                         v.focal.outlineWidthPx);
+        const float a = outlineOpacity(v.focal.outlineWidthPx);
+        const vec3 c = v.focal.outlineColour;
+        const vec4 o(a * c.x, a * c.y, a * c.z, a);
+        const float keep = 1.0f - o.w;
+        for (int y = 0; y < h; ++y) {
+            for (int x = 0; x < w; ++x) {
+                if (rim.test(x, y)) {
+                    const vec4 p = img.at(x, y);
+                    img.at(x, y) = vec4(o.x + keep * p.x, o.y + keep * p.y, o.z + keep * p.z,
+                                        std::fmin(o.w + keep * p.w, 1.0f));
+                }
+            }
+        }
+    }
     return img;
 }
 

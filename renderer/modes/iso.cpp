@@ -5,8 +5,17 @@
 // focal borders and the volume box); bisection needs only signs, so a skipped brick (range
 // excluding v, its side known from the range) brackets a crossing exactly as its first sample
 // would.
+// Precision (issue 7 item 5): f >= v is a discrete decision, so a float value within rounding of v
+// may take the other branch than the double path (a missed or extra crossing: a whole surface,
+// measured 144/255 on the liver). The float path therefore re-decides, in double and exactly as
+// the double path computes it (its position oIdx + t dIdx and its trilinear f), every sample whose
+// float value lies within `band` of v, where band bounds |f_float(p) - f_double(p_double)| (see
+// IsoSide). Both paths then take the same branch at every sample, bisection steps included; the
+// double path is unchanged. The re-decision is a function of t alone, so skipping on = off, SIMD =
+// scalar and 1 = 8 threads still hold bit for bit.
 #include <algorithm>
 #include <bit>
+#include <cmath>
 #include <limits>
 #include <type_traits>
 
@@ -14,6 +23,48 @@
 #include "renderer/shading.h"
 
 namespace focal::kernel {
+namespace {
+
+// "f >= v" at the sample of t, decided as the double path decides it.
+// band >= |f_float(p_float) - f_double(p_double)|, with u = 2^-24, R = max - min and
+// M = max |value| over the finite voxels: p_float = float(p_double) per axis (RayKernel::at), so
+// |dp_a| <= u |p_a| <= u (n_a + 1) inside the box, and trilinear f is R-Lipschitz per axis; the
+// three nested float lerps add <= 15 u M. Both terms are doubled for margin. A NaN value is below
+// v on both paths.
+template <typename T, typename V>
+struct IsoSide {
+    const RayKernel<T>& ray;
+    VoxelSampler<V, double> fieldD;
+    T v;
+    T band = 0;
+
+    IsoSide(const FrameKernel<T, V>& fk, const RayKernel<T>& r, T value)
+        : ray(r),
+          fieldD(VoxelSampler<V, double>::make(fk.field.data,
+                                               ivec3(fk.field.nx, fk.field.ny, fk.field.nz))),
+          v(value) {
+        if constexpr (std::is_same_v<T, float>) {
+            const double lo = static_cast<double>(fk.volume->minValue());
+            const double hi = static_cast<double>(fk.volume->maxValue());
+            const double u = 0x1p-24;
+            const double extent =
+                static_cast<double>(fk.field.nx) + fk.field.ny + fk.field.nz + 3.0;
+            const double m = std::fmax(std::fabs(lo), std::fabs(hi));
+            band = static_cast<T>(2.0 * (u * extent * (hi - lo) + 15.0 * u * m));
+        }
+    }
+    // f = fk.field(ray.at(t)), the float path's value there.
+    bool operator()(double t, T f) const {
+        if constexpr (std::is_same_v<T, float>) {
+            if (std::fabs(f - v) <= band) {
+                return fieldD(ray.atD(t)) >= static_cast<double>(v);
+            }
+        }
+        return f >= v;
+    }
+};
+
+}  // namespace
 
 template <typename T, typename V>
 void integrateIso(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, const Segment& seg,
@@ -25,7 +76,8 @@ void integrateIso(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, const Se
         return;
     }
     const T v = static_cast<T>(iso.valueHu);
-    auto above = [&](const Vec3<T>& p) { return fk.field(p) >= v; };
+    const IsoSide<T, V> sideAt(fk, ray, v);
+    auto above = [&](double t) { return sideAt(t, fk.field(ray.at(t))); };
     const double tolT = fk.isoTolIndex / std::fmax(ray.dIdxLength, 1e-30);
     const Vec3<T> colour(iso.colour);
     bool done = false;
@@ -46,7 +98,7 @@ void integrateIso(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, const Se
         ++counters.isoRefinements;
         for (int i = 0; i < 80 && hi - lo > tolT; ++i) {
             const double m = 0.5 * (lo + hi);
-            if (above(ray.at(m)) == sideLo) {
+            if (above(m) == sideLo) {
                 lo = m;
             } else {
                 hi = m;
@@ -56,7 +108,7 @@ void integrateIso(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, const Se
     };
 
     double prevT = seg.t0;
-    bool prevSide = above(ray.at(prevT));
+    bool prevSide = above(prevT);
     if (prevSide) {
         addHit(seg.t0);
         if (done) {
@@ -67,7 +119,7 @@ void integrateIso(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, const Se
         if (done) {
             return false;
         }
-        const bool side = fk.field(p) >= v;
+        const bool side = sideAt(c.mid, fk.field(p));
         if (side != prevSide) {
             addHit(refine(prevT, c.mid, prevSide));
         }
@@ -90,7 +142,18 @@ void integrateIso(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, const Se
                 for (std::int64_t k = i0; k <= i1; k += kChunkCells) {
                     const int n = static_cast<int>(std::min<std::int64_t>(kChunkCells, i1 - k + 1));
                     sampleChunk(cr, k, n, v, std::numeric_limits<float>::infinity(), nullptr, s);
-                    const std::uint32_t sides = s.candidates;
+                    std::uint32_t sides = s.candidates;
+                    // Lanes within the band of v: the double path's decision (IsoSide).
+                    std::uint32_t banded = 0;
+                    for (int i = 0; i < n; ++i) {
+                        banded |= (std::fabs(s.value[i] - v) <= sideAt.band ? 1u : 0u) << i;
+                    }
+                    for (std::uint32_t m = banded; m != 0; m &= m - 1) {
+                        const int i = std::countr_zero(m);
+                        const std::uint32_t bit = 1u << i;
+                        sides =
+                            sideAt(cells.cell(k + i).mid, s.value[i]) ? sides | bit : sides & ~bit;
+                    }
                     const std::uint32_t before = (sides << 1) | (prevSide ? 1u : 0u);
                     const std::uint32_t lanes = n >= 32 ? ~0u : (1u << n) - 1u;
                     for (std::uint32_t m = (sides ^ before) & lanes; m != 0; m &= m - 1) {

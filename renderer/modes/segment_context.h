@@ -136,8 +136,10 @@ struct FrameKernel {
 // One ray in index space: p(t) = oIdx + t * dIdx with t the world-mm parameter of the camera ray.
 template <typename T>
 struct RayKernel {
-    Vec3<T> oIdx{0};
+    Vec3<T> oIdx{0};  // the double ray below rounded to T (the brick walk's plane times)
     Vec3<T> dIdx{0};
+    dvec3 oIdxD{0.0};  // the ray in double, as the double path has it: every sample position
+    dvec3 dIdxD{0.0};  // is float(oIdxD + t dIdxD) on the float path (one rounding)
     Vec3<T> dirWorld{0, 0, 1};
     RayLattice lattice{1.0, 0.0};
     double depthOffset = 0.0;  // (origin - eye) . viewAxis - zNear, over (zFar - zNear)
@@ -145,7 +147,10 @@ struct RayKernel {
     double dIdxLength = 1.0;   // |dIdx|: index units per mm along the ray
     dvec3 invDIdx{0.0};        // 1 / dIdx per axis (0 where dIdx is 0): brick exit planes
 
-    Vec3<T> at(double t) const { return oIdx + static_cast<T>(t) * dIdx; }
+    // The double path's position, rounded once to T: nearest-voxel decisions (mask, labels) read
+    // float(p) on both paths, so they agree; iso re-decides its sign near v (modes/iso.cpp).
+    Vec3<T> at(double t) const { return Vec3<T>(oIdxD + t * dIdxD); }
+    dvec3 atD(double t) const { return oIdxD + t * dIdxD; }
     // Normalised depth delta in [0, 1] of METHOD §5 dmip.
     double depth(double t) const { return clampOrLo(depthOffset + t * depthRate, 0.0, 1.0); }
 };
@@ -342,12 +347,12 @@ inline ChunkRay chunkRay(const VoxelSampler<std::int16_t, float>& field,
                     field.hx,
                     field.hy,
                     field.hz,
-                    ray.oIdx.x,
-                    ray.oIdx.y,
-                    ray.oIdx.z,
-                    ray.dIdx.x,
-                    ray.dIdx.y,
-                    ray.dIdx.z,
+                    ray.oIdxD.x,
+                    ray.oIdxD.y,
+                    ray.oIdxD.z,
+                    ray.dIdxD.x,
+                    ray.dIdxD.y,
+                    ray.dIdxD.z,
                     ray.lattice.step(),
                     ray.lattice.jitter(),
                     hardMask};

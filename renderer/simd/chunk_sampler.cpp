@@ -150,8 +150,9 @@ float valueScalar(const ChunkRay& r, const float p[3]) {
 void sampleLane(const ChunkRay& r, std::int64_t k0, int i, float valueLo, float valueHi,
                 const ChunkClassify* classify, ChunkSamples& out) {
     const double mid = (static_cast<double>(k0 + i) + 0.5 + r.jitter) * r.stepMm;
-    const auto t = static_cast<float>(mid);
-    const float p[3] = {r.ox + t * r.dx, r.oy + t * r.dy, r.oz + t * r.dz};
+    const float p[3] = {static_cast<float>(r.ox + mid * r.dx),
+                        static_cast<float>(r.oy + mid * r.dy),
+                        static_cast<float>(r.oz + mid * r.dz)};
     const float hi[3] = {r.hx, r.hy, r.hz};
     const std::ptrdiff_t stride[3] = {1, r.sy, r.sz};
     out.px[i] = p[0];
@@ -536,7 +537,18 @@ __attribute__((target("avx512f"))) __mmask16 classifyLanes(const ChunkClassify& 
     return mixed;
 }
 
-// p_i = o + float(((k0 + i) + 1/2 + j) h) d for the 16 lanes, as RayKernel::at.
+// float(o + t d) on one axis in double, as RayKernel::at: 8 lanes per half, then packed.
+__attribute__((target("avx512f"))) inline __m512 positionAxis(__m512d tLo, __m512d tHi, double o,
+                                                              double d) {
+    const __m512d vo = _mm512_set1_pd(o);
+    const __m512d vd = _mm512_set1_pd(d);
+    const __m256 lo = _mm512_cvtpd_ps(_mm512_add_pd(vo, _mm512_mul_pd(tLo, vd)));
+    const __m256 hi = _mm512_cvtpd_ps(_mm512_add_pd(vo, _mm512_mul_pd(tHi, vd)));
+    return _mm512_castpd_ps(
+        _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_castps_pd(lo)), _mm256_castps_pd(hi), 1));
+}
+
+// p_i = float(o + ((k0 + i) + 1/2 + j) h d) (double) for the 16 lanes, as RayKernel::at.
 __attribute__((target("avx512f"))) inline void positionLanes(const ChunkRay& r, std::int64_t k0,
                                                              __m512& px, __m512& py, __m512& pz) {
     const __m512d kd = _mm512_set1_pd(static_cast<double>(k0));
@@ -545,13 +557,11 @@ __attribute__((target("avx512f"))) inline void positionLanes(const ChunkRay& r, 
     const __m512d h = _mm512_set1_pd(r.stepMm);
     const __m512d iotaLo = _mm512_set_pd(7, 6, 5, 4, 3, 2, 1, 0);
     const __m512d iotaHi = _mm512_set_pd(15, 14, 13, 12, 11, 10, 9, 8);
-    const __m256 tLo = _mm512_cvtpd_ps(midLanes(kd, iotaLo, half, jit, h));
-    const __m256 tHi = _mm512_cvtpd_ps(midLanes(kd, iotaHi, half, jit, h));
-    const __m512 t = _mm512_castpd_ps(_mm512_insertf64x4(
-        _mm512_castpd256_pd512(_mm256_castps_pd(tLo)), _mm256_castps_pd(tHi), 1));
-    px = _mm512_add_ps(_mm512_set1_ps(r.ox), _mm512_mul_ps(t, _mm512_set1_ps(r.dx)));
-    py = _mm512_add_ps(_mm512_set1_ps(r.oy), _mm512_mul_ps(t, _mm512_set1_ps(r.dy)));
-    pz = _mm512_add_ps(_mm512_set1_ps(r.oz), _mm512_mul_ps(t, _mm512_set1_ps(r.dz)));
+    const __m512d tLo = midLanes(kd, iotaLo, half, jit, h);
+    const __m512d tHi = midLanes(kd, iotaHi, half, jit, h);
+    px = positionAxis(tLo, tHi, r.ox, r.dx);
+    py = positionAxis(tLo, tHi, r.oy, r.dy);
+    pz = positionAxis(tLo, tHi, r.oz, r.dz);
 }
 
 // The trilinear sampler's corner geometry at p, shared by the value and the gradient.

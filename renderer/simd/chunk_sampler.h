@@ -18,18 +18,20 @@ struct ChunkRay {
     int nx = 1, ny = 1, nz = 1;
     std::ptrdiff_t sy = 1, sz = 1;
     float hx = 0, hy = 0, hz = 0;  // n - 1 per axis
-    float ox = 0, oy = 0, oz = 0;  // ray origin, index space
-    float dx = 0, dy = 0, dz = 0;  // ray direction, index units per mm
-    double stepMm = 1.0;           // lattice h
-    double jitter = 0.0;           // lattice j
+    // The double ray (RayKernel::oIdxD, dIdxD): positions are float(o + mid * d), computed in
+    // double and rounded once, so they are the double path's positions rounded to float.
+    double ox = 0, oy = 0, oz = 0;  // ray origin, index space
+    double dx = 0, dy = 0, dz = 0;  // ray direction, index units per mm
+    double stepMm = 1.0;            // lattice h
+    double jitter = 0.0;            // lattice j
     // Optional hard boundary mask of the same grid: a cell whose nearest voxel (round half up,
     // clamped, as FeatureVolumes::maskNearest) is not a boundary voxel is never a candidate.
     const std::uint8_t* mask = nullptr;
 };
 
 // For i < count (1 ... kChunkCells): mid_i = (double(k0 + i) + 0.5 + j) * h,
-// p_i = o + float(mid_i) * d and, for cells that pass the mask (all when there is none),
-// value_i = f(p_i), bit for bit as RayKernel::at and VoxelSampler.
+// p_i = float(o + mid_i * d) (double arithmetic, one rounding) and, for cells that pass the mask
+// (all when there is none), value_i = f(p_i), bit for bit as RayKernel::at and VoxelSampler.
 // Optional classification of the candidates, as the `dvr` cell loop does it with no label volume
 // and m = S = 1: (r, g, b, a) = TfLut::lookup(value), alpha = fastCorrectOpacity(clamp(a *
 // opacityFactor, 0, 1), cellOverHRef), 0 where a <= 0. Lanes whose LUT cell is Mixed are left to

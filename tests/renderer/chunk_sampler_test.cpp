@@ -116,8 +116,8 @@ TEST(ChunkSampler, ScalarTwinEqualsTheKernelSamplerBitForBit) {
         kernel::sampleChunk(ray, k0, kChunkCells, -1e30f, 1e30f, nullptr, out);
         for (int i = 0; i < kChunkCells; ++i) {
             const double mid = (static_cast<double>(k0 + i) + 0.5 + ray.jitter) * ray.stepMm;
-            const auto t = static_cast<float>(mid);
-            const vec3 p = vec3(ray.ox, ray.oy, ray.oz) + t * vec3(ray.dx, ray.dy, ray.dz);
+            const vec3 p =
+                vec3(dvec3(ray.ox, ray.oy, ray.oz) + mid * dvec3(ray.dx, ray.dy, ray.dz));
             ASSERT_EQ(out.px[i], p.x);
             ASSERT_EQ(out.py[i], p.y);
             ASSERT_EQ(out.pz[i], p.z);

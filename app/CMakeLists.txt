@@ -36,6 +36,7 @@ add_library(focal_app_core STATIC
     core/session.cpp
     core/tf_edit.cpp
     core/settings_store.cpp
+    core/ui_scale.cpp
 )
 target_include_directories(focal_app_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(focal_app_core PUBLIC focal_io focal_renderer PRIVATE focal_warnings)

@@ -1,13 +1,33 @@
 // Entry point of `focal`: parses the command line; a subcommand runs headless, none opens the
-// workbench. Every user error ends here as one line "focal: error: ..." and a non-zero exit code.
-// METHOD: none.
+// workbench. Every user error ends here as one line "focal: error: ..." (or CLI11's "--flag: ...")
+// and a non-zero exit code. METHOD: none.
 #include <cstdio>
 #include <exception>
+#include <string>
 
 #include "app/cli/commands.h"
 #include "io/io_error.h"
 #ifdef FOCAL_HAVE_GUI
+#include "app/core/ui_scale.h"
 #include "app/workbench.h"
+#endif
+
+#ifdef FOCAL_HAVE_GUI
+namespace {
+
+// --ui-scale S: parsed by the same function as FOCAL_UI_SCALE (one rule for both), but a bad
+// value on the command line is an error, named after the flag (CLI11 prefixes "--ui-scale: ").
+std::string checkUiScale(const std::string& text) {
+    std::string error;
+    if (!text.empty() && focal::app::parseUiScaleOverride(text.c_str(), error)) {
+        return "";
+    }
+    char range[48];  // parseUiScaleOverride's range: 0.5 (fixed there) ... kMaxUiScale
+    std::snprintf(range, sizeof range, "[0.5, %g]", double(focal::app::kMaxUiScale));
+    return std::string("expected a number in ") + range + ", got '" + text + "'";
+}
+
+}  // namespace
 #endif
 
 int main(int argc, char** argv) {
@@ -24,6 +44,15 @@ int main(int argc, char** argv) {
         ->check(CLI::NonNegativeNumber);
     app.add_option("--screenshot", gui.screenshotPng, "write the last frame to this PNG");
     app.add_option("--script", gui.scriptFile, "run the workbench steps in FILE, then exit");
+    app.add_option_function<std::string>(
+           "--ui-scale",
+           [&gui](const std::string& text) {
+               std::string error;
+               gui.uiScale = focal::app::parseUiScaleOverride(text.c_str(), error).value_or(0.0f);
+           },
+           "UI scale S in [0.5, 4] (high DPI); wins over FOCAL_UI_SCALE")
+        ->type_name("S")
+        ->check(CLI::Validator(checkUiScale, "", "ui-scale"));
 #endif
     int exitCode = 0;
     focal::cli::addInfoCommand(app, exitCode);

@@ -14,6 +14,9 @@ struct WorkbenchOptions {
     std::string scriptFile;         // non-empty: run these steps, then exit
     int width = 1280;
     int height = 800;
+    // > 0: --ui-scale, the UI scale itself (app/core/ui_scale.h, 0.5 ... 4); it wins over
+    // FOCAL_UI_SCALE, which is then not read. 0: FOCAL_UI_SCALE or the monitor's content scale.
+    float uiScale = 0.0f;
 };
 
 // Returns the process exit code: 0 on success, 1 when the window or GL cannot start or a script

@@ -474,25 +474,78 @@ void featuresFromJ(const Ctx& c, const json& j, FeatureSettings& f) {
 
 // ---- Session facts ----
 
+json labelsToJ(const SessionLabels& l) {
+    json j;
+    j["source"] = std::string(toString(l.source));
+    if (l.source == SessionLabels::Source::File) {  // none and phantom have no file
+        j["path"] = l.path;
+        j["content_hash"] = hashToHex(l.contentHash);
+    }
+    return j;
+}
+
+// A 64-bit hash written as 16 hex digits (a JSON number would lose bits above 2^53).
+void hexHash(const Obj& o, const char* key, std::uint64_t& out) {
+    std::string hex;
+    o.string(key, hex);
+    if (o.get(key)) {
+        const auto r = std::from_chars(hex.data(), hex.data() + hex.size(), out, 16);
+        if (hex.size() != 16 || r.ec != std::errc() || r.ptr != hex.data() + hex.size()) {
+            fail(o.ctx(), o.at(key), "expected 16 hex digits, got \"" + hex + "\"");
+        }
+    }
+}
+
+SessionLabels labelsFromJ(const Ctx& c, const json& j, const std::string& path) {
+    const Obj o(c, j, path, {"source", "path", "content_hash"});
+    SessionLabels l;
+    if (!o.get("source")) {
+        fail(c, o.at("source"),
+             "missing (expected one of " +
+                 namesOf({SessionLabels::Source::None, SessionLabels::Source::Phantom,
+                          SessionLabels::Source::File}) +
+                 ")");
+    }
+    o.enumeration<SessionLabels::Source>(
+        "source", l.source, sessionLabelSourceFromString,
+        namesOf({SessionLabels::Source::None, SessionLabels::Source::Phantom,
+                 SessionLabels::Source::File}));
+    o.string("path", l.path);
+    hexHash(o, "content_hash", l.contentHash);
+    if (l.source == SessionLabels::Source::File) {
+        if (l.path.empty()) {
+            fail(c, o.at("path"),
+                 std::string(o.get("path") ? "expected a non-empty string" : "missing") +
+                     " (a file source needs the label file's path)");
+        }
+    } else if (o.get("path") || o.get("content_hash")) {
+        if (c.warnings) {
+            c.warnings->push_back(c.file + ": " + path +
+                                  ".path / content_hash apply to source file only (ignored)");
+        }
+        l.path.clear();
+        l.contentHash = 0;
+    }
+    return l;
+}
+
 json sessionToJ(const SessionInfo& s) {
-    return {{"program", s.program},
-            {"volume_hash", hashToHex(s.volumeHash)},
-            {"volume_dims", json::array({s.volumeDims[0], s.volumeDims[1], s.volumeDims[2]})},
-            {"volume_spacing_mm", vec2j(s.volumeSpacingMm)}};
+    json j = {{"program", s.program},
+              {"volume_hash", hashToHex(s.volumeHash)},
+              {"volume_dims", json::array({s.volumeDims[0], s.volumeDims[1], s.volumeDims[2]})},
+              {"volume_spacing_mm", vec2j(s.volumeSpacingMm)}};
+    if (s.labels) {
+        j["label_volume"] = labelsToJ(*s.labels);
+    }
+    return j;
 }
 
 SessionInfo sessionFromJ(const Ctx& c, const json& j) {
-    const Obj o(c, j, "session", {"program", "volume_hash", "volume_dims", "volume_spacing_mm"});
+    const Obj o(c, j, "session",
+                {"program", "volume_hash", "volume_dims", "volume_spacing_mm", "label_volume"});
     SessionInfo s;
     o.string("program", s.program);
-    std::string hex;
-    o.string("volume_hash", hex);
-    if (o.get("volume_hash")) {
-        const auto r = std::from_chars(hex.data(), hex.data() + hex.size(), s.volumeHash, 16);
-        if (hex.size() != 16 || r.ec != std::errc() || r.ptr != hex.data() + hex.size()) {
-            fail(c, o.at("volume_hash"), "expected 16 hex digits, got \"" + hex + "\"");
-        }
-    }
+    hexHash(o, "volume_hash", s.volumeHash);
     if (const json* d = o.get("volume_dims")) {
         if (!d->is_array() || d->size() != 3) {
             fail(c, o.at("volume_dims"), "expected an array of 3 integers, got " + got(*d));
@@ -508,6 +561,9 @@ SessionInfo sessionFromJ(const Ctx& c, const json& j) {
         }
     }
     o.vec("volume_spacing_mm", s.volumeSpacingMm, above(0.0));
+    if (const json* l = o.get("label_volume")) {
+        s.labels = labelsFromJ(c, *l, o.at("label_volume"));
+    }
     return s;
 }
 
@@ -906,6 +962,35 @@ std::string checkSessionVolume(const Preset& preset, const Volume& volume) {
                ", this volume is " + hashToHex(volume.contentHash()) + " (the picture will differ)";
     }
     return "";
+}
+
+std::string_view toString(SessionLabels::Source s) {
+    switch (s) {
+        case SessionLabels::Source::None:
+            return "none";
+        case SessionLabels::Source::Phantom:
+            return "phantom";
+        case SessionLabels::Source::File:
+            return "file";
+    }
+    return "none";
+}
+
+std::optional<SessionLabels::Source> sessionLabelSourceFromString(std::string_view s) {
+    for (const SessionLabels::Source v :
+         {SessionLabels::Source::None, SessionLabels::Source::Phantom,
+          SessionLabels::Source::File}) {
+        if (toString(v) == s) {
+            return v;
+        }
+    }
+    return std::nullopt;
+}
+
+std::filesystem::path sessionLabelFile(const std::filesystem::path& presetPath,
+                                       const SessionLabels& labels) {
+    const std::filesystem::path file(labels.path);
+    return file.is_relative() ? presetPath.parent_path() / file : file;
 }
 
 std::string_view toString(PositionFrame f) {

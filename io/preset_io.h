@@ -1,6 +1,6 @@
-// Presets and sessions: JSON <-> settings, features, TFs, camera, focal shape, image size and
-// session facts, with a schema version, unknown-key warnings and an IoError per bad field (JSON
-// path); the user settings file. METHOD §0, §2, §3, §5-§6: mm; positions per `positions`.
+// Presets and sessions: JSON <-> settings, features, TFs, camera, focal shape, image size, session
+// facts and label volume record; schema version, unknown keys warned, an IoError per bad field
+// (JSON path); the user settings file. METHOD §0, §2, §3, §5-§6: mm; positions per `positions`.
 #pragma once
 
 #include <array>
@@ -37,13 +37,34 @@ enum class PositionFrame : std::uint8_t { VolumeCentre, World };
 std::string_view toString(PositionFrame f);  // "volume-centre", "world"
 std::optional<PositionFrame> positionFrameFromString(std::string_view s);
 
+// The label volume a session was rendered with (label objects of the TFs match its voxels):
+// "session.label_volume" {"source": "none" | "phantom" | "file", "path": ..., "content_hash": ...}.
+// A path, unlike the volume's, is recorded: nothing else can find the label file again.
+struct SessionLabels {
+    enum class Source : std::uint8_t {
+        None,     // rendered without labels
+        Phantom,  // the built-in phantom's own labels, rebuilt from the phantom volume (no file)
+        File,     // a label file: path and content hash
+    };
+    Source source = Source::None;
+    std::string path;               // File: absolute when the workbench writes it
+    std::uint64_t contentHash = 0;  // File: Volume::contentHash() of the labels; 0: not checked
+};
+std::string_view toString(SessionLabels::Source s);  // "none", "phantom", "file"
+std::optional<SessionLabels::Source> sessionLabelSourceFromString(std::string_view s);
+// The file a File record names: relative paths (hand-written sidecars) are taken from the folder
+// of `presetPath`, the sidecar that holds the record.
+std::filesystem::path sessionLabelFile(const std::filesystem::path& presetPath,
+                                       const SessionLabels& labels);
+
 // Facts the workbench writes beside a screenshot so the picture can be reproduced and its volume
-// recognised. Never a path, file name or any DICOM patient/study field.
+// recognised. Never the volume's path, file name or any DICOM patient/study field.
 struct SessionInfo {
     std::string program;           // "focal 0.1.0"
     std::uint64_t volumeHash = 0;  // Volume::contentHash(), written as 16 hex digits
     std::array<int, 3> volumeDims{0, 0, 0};
     dvec3 volumeSpacingMm{0.0};
+    std::optional<SessionLabels> labels;  // nullopt: not recorded (presets, older sidecars)
 };
 
 // Everything a preset file describes. Positions are RELATIVE TO THE VOLUME CENTRE (the centre of

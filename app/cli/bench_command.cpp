@@ -253,6 +253,7 @@ std::vector<Variant> variants(const Scene& sc, int w, int h, bool quick) {
     for (double f : {0.125, 0.25, 0.5, 1.0, 2.0}) {
         RenderSettings s = s0;
         s.sampling.stepMm = static_cast<float>(smin * f);
+        s.sampling.stepAuto = false;  // the swept h, not the preset's "auto"
         add("step", fmt("%g", f) + " vox", s);
     }
     for (double e : {0.0, 1.0 / 255.0, 4.0 / 255.0, 16.0 / 255.0}) {
@@ -416,7 +417,7 @@ int runBench(const BenchOptions& o) {
                 bp.mode = rep.mode;
                 bp.sweep = v.sweep;
                 bp.value = v.value;
-                bp.stepMm = v.settings.sampling.stepMm;
+                bp.stepMm = resolvedStepMm(v.settings, smin);
                 bp.stepVoxels = bp.stepMm / smin;
                 bp.terminationEps = v.settings.sampling.earlyTerminationEps;
                 bp.skipping = v.settings.skip.bricks;

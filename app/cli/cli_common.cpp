@@ -1,6 +1,6 @@
-// Terminal progress bar and process statistics for the headless subcommands.
-// The bar is drawn only on a TTY so that logs and tests see clean stderr.
-// METHOD: none.
+// Terminal progress bar, process statistics, the sidecar's volume check and the label volume its
+// record names, for the headless subcommands. The bar is drawn only on a TTY (clean test stderr).
+// METHOD: none. Hashes are Volume::contentHash() (geometry + voxels), as the workbench writes them.
 #include "app/cli/cli_common.h"
 
 #include <unistd.h>
@@ -9,6 +9,9 @@
 #include <cstdio>
 #include <fstream>
 #include <memory>
+
+#include "io/io_error.h"
+#include "renderer/synthetic/phantom.h"
 
 namespace focal::cli {
 
@@ -55,6 +58,111 @@ double peakRssMiB() {
         std::getline(status, rest);
     }
     return 0.0;
+}
+
+std::string sessionVolumeWarning(const std::string& presetPath, const io::Preset& preset,
+                                 const std::string& volumePath, const Volume& volume) {
+    if (!preset.session || preset.session->volumeHash == 0 ||
+        preset.session->volumeHash == volume.contentHash()) {
+        return "";
+    }
+    return presetPath + ": session.volume_hash: the session was saved on volume hash " +
+           io::hashToHex(preset.session->volumeHash) + " (expected), but " + volumePath +
+           " has hash " + io::hashToHex(volume.contentHash()) +
+           " (actual); rendering anyway, the picture will differ from the one the session "
+           "was saved with";
+}
+
+// ---- Session label volume ----
+
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr const char* kLabelField = "session.label_volume";
+
+VolumePtr phantomLabelsFor(const std::string& volumePath, const Volume& volume,
+                           const std::string& who) {
+    if (!isBuiltInPhantom(volumePath)) {
+        throw io::IoError(who,
+                          "the built-in labels belong to the built-in volume (phantom or "
+                          "phantom:WxHxD), but the volume is " +
+                              volumePath + "; pass --labels FILE for its label volume");
+    }
+    VolumePtr labels = builtInPhantomLabels(volume);
+    if (!labels) {
+        throw io::IoError(who, "the phantom's labels do not fit the grid of " + volumePath);
+    }
+    return labels;
+}
+
+}  // namespace
+
+VolumePtr builtInPhantomLabels(const Volume& ct) {
+    synthetic::PhantomOptions options;
+    options.dims = ct.dims();
+    options.spacingMm = ct.spacingMm();
+    options.noise = false;  // the labels come from the anatomy alone; the noise pass is skipped
+    VolumePtr labels = synthetic::makeAbdominalPhantom(options).labels;
+    const VolumeGeometry& a = labels->geometry();
+    const VolumeGeometry& b = ct.geometry();
+    if (a.dims != b.dims || a.spacingMm != b.spacingMm || a.originMm != b.originMm ||
+        a.direction != b.direction) {
+        return nullptr;
+    }
+    return labels;
+}
+
+std::filesystem::path requireSessionLabelFile(const std::string& presetPath,
+                                              const io::SessionLabels& recorded) {
+    const fs::path file = io::sessionLabelFile(presetPath, recorded);
+    std::error_code ec;
+    if (!fs::exists(file, ec)) {
+        throw io::IoError(presetPath, std::string(kLabelField) + ".path: the label file " +
+                                          file.string() +
+                                          " does not exist (the session was saved with it; "
+                                          "pass --labels FILE to render with another)");
+    }
+    return file;
+}
+
+std::optional<io::SessionLabels> recordedLabels(const io::Preset& preset) {
+    return preset.session ? preset.session->labels : std::nullopt;
+}
+
+VolumePtr resolveSessionLabels(const std::string& labelsOption, const std::string& presetPath,
+                               const std::optional<io::SessionLabels>& recorded,
+                               const std::string& volumePath, const Volume& volume,
+                               std::vector<std::string>& warnings) {
+    if (labelsOption == "phantom") {
+        return phantomLabelsFor(volumePath, volume, "--labels phantom");
+    }
+    if (!labelsOption.empty()) {
+        return io::loadLabelVolume(labelsOption, volume);
+    }
+    if (!recorded) {
+        return nullptr;
+    }
+    switch (recorded->source) {
+        case io::SessionLabels::Source::None:
+            return nullptr;
+        case io::SessionLabels::Source::Phantom:
+            return phantomLabelsFor(volumePath, volume,
+                                    presetPath + ": " + kLabelField + ".source \"phantom\"");
+        case io::SessionLabels::Source::File:
+            break;
+    }
+    const fs::path file = requireSessionLabelFile(presetPath, *recorded);
+    VolumePtr labels = io::loadLabelVolume(file.string(), volume);
+    if (recorded->contentHash != 0 && labels->contentHash() != recorded->contentHash) {
+        warnings.push_back(presetPath + ": " + kLabelField +
+                           ".content_hash: the session was saved with label hash " +
+                           io::hashToHex(recorded->contentHash) + " (expected), but " +
+                           file.string() + " has hash " + io::hashToHex(labels->contentHash()) +
+                           " (actual); rendering anyway, the picture will differ from the one "
+                           "the session was saved with");
+    }
+    return labels;
 }
 
 }  // namespace focal::cli

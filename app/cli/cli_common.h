@@ -1,10 +1,14 @@
-// Helpers shared by the subcommands: a terminal progress bar, load-with-report, formatting.
-// Progress goes to stderr (so stdout stays parseable); the bar redraws at most every 100 ms.
-// METHOD: none.
+// Helpers shared by the subcommands: a terminal progress bar, load-with-report, formatting, the
+// session sidecar's volume check and the label volume its record names (the record itself is io's:
+// io::SessionLabels). METHOD: none (issue 6 items 4 and 7 for the sidecar).
 #pragma once
 
+#include <filesystem>
+#include <optional>
 #include <string>
+#include <vector>
 
+#include "io/preset_io.h"
 #include "io/volume_loader.h"
 
 namespace focal::cli {
@@ -14,5 +18,43 @@ ProgressCallback terminalProgress();
 
 // Peak resident set size of this process in MiB (from /proc/self/status VmHWM).
 double peakRssMiB();
+
+// When `preset` is a session sidecar that records a volume content hash other than `volume`'s:
+// one warning line naming the sidecar file, the expected and the actual hash, and what follows
+// (the render goes on; the picture will not be the screenshot's). "" when the hashes agree or
+// the preset records none.
+std::string sessionVolumeWarning(const std::string& presetPath, const io::Preset& preset,
+                                 const std::string& volumePath, const Volume& volume);
+
+// ---- The label volume a session records (io::SessionInfo::labels, "session.label_volume") ----
+
+// "phantom" or "phantom:WxHxD": the spellings io::loadVolume builds the phantom from. Inline:
+// the workbench's session code (focal_app_core, which does not link focal_cli) uses it too.
+inline bool isBuiltInPhantom(const std::string& volumePath) {
+    return volumePath == "phantom" || volumePath.rfind("phantom:", 0) == 0;
+}
+// The phantom's ground-truth labels on `ct`'s grid, made as the workbench makes them when it loads
+// the phantom (app/core/load_task.cpp builtInLabels: the CT's dims and spacing, no noise). Null
+// when `ct` is not on that grid.
+VolumePtr builtInPhantomLabels(const Volume& ct);
+
+// The file a File record names (io::sessionLabelFile: relative paths, as hand-written sidecars
+// have, from the sidecar's folder). IoError(presetPath, "session.label_volume.path: ...") naming
+// it when it is missing.
+std::filesystem::path requireSessionLabelFile(const std::string& presetPath,
+                                              const io::SessionLabels& recorded);
+
+// The record of a preset, if any (preset.session->labels).
+std::optional<io::SessionLabels> recordedLabels(const io::Preset& preset);
+
+// The label volume `focal render` and `focal compare` render a preset with: `labelsOption`
+// (--labels FILE or phantom) when given, else what the session recorded, else none. A recorded
+// file whose content hash differs adds a warning with both hashes (the render goes on); a missing
+// file, or phantom labels for a volume that is not the phantom, is an IoError naming the sidecar,
+// the field and the file.
+VolumePtr resolveSessionLabels(const std::string& labelsOption, const std::string& presetPath,
+                               const std::optional<io::SessionLabels>& recorded,
+                               const std::string& volumePath, const Volume& volume,
+                               std::vector<std::string>& warnings);
 
 }  // namespace focal::cli

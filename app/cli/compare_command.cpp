@@ -1,6 +1,6 @@
-// `focal compare A.json B.json --volume V --out DIR`: renders both presets on one volume and writes
-// them, a signed difference (PFM), a viewable difference and a side-by-side PNG, and metrics.json
-// (METHOD §4: RMSE, max, PSNR, SSIM, alpha error over covered pixels; ms = median render()).
+// `focal compare A.json B.json --volume V --out DIR`: renders both presets (each with its session's
+// label volume) on one volume; writes both, a signed (PFM) and a viewable difference, side by side,
+// metrics.json (METHOD §4: RMSE, max, PSNR, SSIM, alpha error, covered pixels; ms: median render).
 #include <tbb/global_control.h>
 
 #include <algorithm>
@@ -12,6 +12,7 @@
 #include <optional>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "app/cli/cli_common.h"
@@ -75,21 +76,36 @@ struct Rendered {
     FrameStats stats;
 };
 
-// One preset on the volume through renderPresetImage (app/cli/compare.h), as `focal render`.
-Rendered renderPreset(const std::string& path, const std::vector<std::string>& overrides,
-                      const VolumePtr& volume, const Volume* labels, int width, int height,
-                      int repeat) {
+// A preset file, its warnings printed once.
+io::Preset loadAndWarn(const std::string& path, const std::vector<std::string>& overrides) {
     io::PresetLoad loaded = io::loadPreset(path, overrides);
     for (const std::string& w : loaded.warnings) {
         std::fprintf(stderr, "focal: warning: %s\n", w.c_str());
     }
-    Rendered r;
-    r.preset = loaded.preset;
-    for (const std::string& w : r.preset.settings.validate()) {
+    for (const std::string& w : loaded.preset.settings.validate()) {
         std::fprintf(stderr, "focal: warning: %s (%s)\n", w.c_str(), path.c_str());
     }
-    RenderedPreset rendered =
-        renderPresetImage(r.preset, volume, labels, width, height, repeat, terminalProgress());
+    return std::move(loaded.preset);
+}
+
+// One preset on the volume through renderPresetImage (app/cli/compare.h), as `focal render`:
+// with --labels, else the label volume its session recorded (session.label_volume), else none.
+Rendered renderPreset(const io::Preset& preset, const std::string& path, const CompareOptions& o,
+                      const VolumePtr& volume, const VolumePtr& labelsOption, int width,
+                      int height) {
+    Rendered r;
+    r.preset = preset;
+    VolumePtr labels = labelsOption;
+    if (!labels) {
+        std::vector<std::string> warnings;
+        labels =
+            resolveSessionLabels("", path, recordedLabels(preset), o.volume, *volume, warnings);
+        for (const std::string& w : warnings) {
+            std::fprintf(stderr, "focal: warning: %s\n", w.c_str());
+        }
+    }
+    RenderedPreset rendered = renderPresetImage(r.preset, volume, labels.get(), width, height,
+                                                o.repeat, terminalProgress());
     r.image = std::move(rendered.image);
     r.medianMs = rendered.medianMs;
     r.stats = rendered.stats;
@@ -133,31 +149,36 @@ int runCompare(const CompareOptions& o) {
     if (ec) {
         throw io::IoError(o.out, "cannot create the output directory: " + ec.message());
     }
-    io::LoadOptions lo;
-    lo.progress = terminalProgress();
-    const VolumePtr volume = io::loadVolume(o.volume, lo);
-    VolumePtr labels;
-    if (!o.labels.empty()) {
-        labels = io::loadLabelVolume(o.labels, *volume);
-    }
+    const io::Preset presetA = loadAndWarn(o.presetA, o.setA);
+    const io::Preset presetB = loadAndWarn(o.presetB, o.setB);
     // Both images get one size: --size, else preset A's.
-    int width = 0;
-    int height = 0;
+    int width = presetA.image.width;
+    int height = presetA.image.height;
     if (!o.size.empty()) {
         if (std::sscanf(o.size.c_str(), "%dx%d", &width, &height) != 2 || width < 1 || height < 1 ||
             width > 16384 || height > 16384) {
             throw std::invalid_argument("--size: expected WxH with 1 <= W, H <= 16384, got '" +
                                         o.size + "'");
         }
-    } else {
-        const io::Preset a = io::loadPreset(o.presetA, o.setA).preset;
-        width = a.image.width;
-        height = a.image.height;
     }
-    const Rendered a =
-        renderPreset(o.presetA, o.setA, volume, labels.get(), width, height, o.repeat);
-    const Rendered b =
-        renderPreset(o.presetB, o.setB, volume, labels.get(), width, height, o.repeat);
+    // A recorded label file that is missing fails before the (possibly slow) volume load.
+    for (const auto& [path, preset] :
+         {std::pair{&o.presetA, &presetA}, std::pair{&o.presetB, &presetB}}) {
+        const std::optional<io::SessionLabels> recorded = recordedLabels(*preset);
+        if (o.labels.empty() && recorded && recorded->source == io::SessionLabels::Source::File) {
+            requireSessionLabelFile(*path, *recorded);
+        }
+    }
+    io::LoadOptions lo;
+    lo.progress = terminalProgress();
+    const VolumePtr volume = io::loadVolume(o.volume, lo);
+    // --labels (a file, or phantom) replaces both sessions' records; loaded once for both.
+    std::vector<std::string> unused;  // the warnings are about records, which --labels replaces
+    const VolumePtr labels =
+        o.labels.empty() ? nullptr
+                         : resolveSessionLabels(o.labels, o.presetA, {}, o.volume, *volume, unused);
+    const Rendered a = renderPreset(presetA, o.presetA, o, volume, labels, width, height);
+    const Rendered b = renderPreset(presetB, o.presetB, o, volume, labels, width, height);
 
     const Comparison cmp = compareRenders(a.image, b.image, o.gain);
     const ImageMetrics& m = cmp.metrics;
@@ -215,7 +236,9 @@ void addCompareCommand(CLI::App& app, int& exitCode) {
     cmd->add_option("--size", opts->size, "image size WxH (default: preset A's)");
     cmd->add_option("--set-a", opts->setA, "override a field of A: json.path=value (repeatable)");
     cmd->add_option("--set-b", opts->setB, "override a field of B: json.path=value (repeatable)");
-    cmd->add_option("--labels", opts->labels, "label volume for label objects (same geometry)");
+    cmd->add_option("--labels", opts->labels,
+                    "label volume for label objects (the CT's grid), or `phantom` for the built-in "
+                    "phantom's; default: each session's session.label_volume");
     cmd->add_option("--repeat", opts->repeat, "frames per preset; ms is their median")
         ->check(CLI::PositiveNumber);
     cmd->add_option("--threads", opts->threads, "limit the TBB worker threads (0: all cores)");

@@ -1,6 +1,6 @@
 // `focal render VOLUME --preset P.json ...`: headless render to PNG (and PFM), with the frame's
 // statistics as JSON (METHOD §4, §7). frame_ms is render() alone (not loading, features, bricks);
-// with --repeat N the median of N frames is reported, each frame also listed.
+// a sidecar of another volume warns; its recorded label volume is loaded (issue 6 item 7).
 #include <tbb/global_control.h>
 
 #include <algorithm>
@@ -77,6 +77,11 @@ int runRender(const RenderOptions& o) {
         std::fprintf(stderr, "focal: warning: %s\n", w.c_str());
     }
     io::Preset& p = loaded.preset;
+    const std::optional<io::SessionLabels> recorded = recordedLabels(p);
+    // A missing recorded label file fails before the (possibly slow) volume load.
+    if (o.labels.empty() && recorded && recorded->source == io::SessionLabels::Source::File) {
+        requireSessionLabelFile(o.preset, *recorded);
+    }
     RenderSettings& s = p.settings;
     if (!o.mode.empty()) {
         const auto m = contextModeFromString(o.mode);
@@ -104,9 +109,17 @@ int runRender(const RenderOptions& o) {
     io::LoadOptions lo;
     lo.progress = terminalProgress();
     const VolumePtr volume = io::loadVolume(o.volume, lo);
-    VolumePtr labels;
-    if (!o.labels.empty()) {
-        labels = io::loadLabelVolume(o.labels, *volume);
+    // A workbench sidecar reproduces its screenshot only on the volume it was saved on.
+    const std::string mismatch = sessionVolumeWarning(o.preset, p, o.volume, *volume);
+    if (!mismatch.empty()) {
+        std::fprintf(stderr, "focal: warning: %s\n", mismatch.c_str());
+    }
+    // --labels wins; else the sidecar's session.label_volume, so label objects match as they did.
+    std::vector<std::string> labelWarnings;
+    const VolumePtr labels =
+        resolveSessionLabels(o.labels, o.preset, recorded, o.volume, *volume, labelWarnings);
+    for (const std::string& w : labelWarnings) {
+        std::fprintf(stderr, "focal: warning: %s\n", w.c_str());
     }
     const double loadMs = msSince(tLoad);
 
@@ -202,7 +215,9 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
     cmd->add_option("--step", opts->stepMm, "sampling step h in mm");
     cmd->add_flag("--reference", opts->reference,
                   "reference mode: double, h = s_min/16, exact TF, no jitter/termination/skipping");
-    cmd->add_option("--labels", opts->labels, "label volume for label objects (same geometry)");
+    cmd->add_option("--labels", opts->labels,
+                    "label volume for label objects (the CT's grid), or `phantom` for the built-in "
+                    "phantom's; default: the sidecar's session.label_volume");
     cmd->add_option("--repeat", opts->repeat, "render N frames, report the median frame_ms");
     cmd->add_option("--threads", opts->threads, "limit the TBB worker threads (0: all cores)");
     cmd->callback([opts, &exitCode]() { exitCode = runRender(*opts); });

@@ -11,6 +11,7 @@ namespace focal::app {
 
 void installVolume(AppState& state, LoadedVolume loaded) {
     state.data = std::move(loaded);
+    state.labelRequest.reset();  // a session's label file was asked for the previous volume
     const Volume& volume = *state.data.volume;
     state.edit.window = defaultWindow(volume, state.data.histogram);
     for (SliceView v : kSliceViews) {
@@ -30,6 +31,16 @@ void installVolume(AppState& state, LoadedVolume loaded) {
     if (recent.size() > AppState::kMaxRecent) {
         recent.resize(AppState::kMaxRecent);
     }
+}
+
+void installLabels(AppState& state, LoadedLabels labels) {
+    state.data.labels = std::move(labels);
+    ++state.sceneVersion;
+}
+
+void clearLabels(AppState& state) {
+    state.data.labels = LoadedLabels{};
+    ++state.sceneVersion;
 }
 
 void setCursor(AppState& state, const dvec3& worldMm) {

@@ -4,6 +4,8 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -11,6 +13,7 @@
 #include "app/core/orbit_controller.h"
 #include "app/core/render_service.h"
 #include "app/core/slice_view_math.h"
+#include "app/core/tf_edit.h"
 #include "renderer/slice_sampler.h"
 #include "renderer/volume.h"
 
@@ -23,11 +26,30 @@ struct EditableState {
     RenderScene scene;  // render settings, features, TFs, focal shape
 };
 
+// The optional label volume of the current CT (issue 6 item 4): label objects of the TFs match
+// its voxels (METHOD §3). It always has the CT's grid: io::loadLabelVolume refuses any other.
+struct LoadedLabels {
+    VolumePtr volume;                 // int16; null: no label volume
+    std::string name;                 // the file name the user chose, or "phantom labels"
+    std::string path;                 // "" for built-in labels
+    std::vector<LabelCount> present;  // the label values in it, ascending, with voxel counts
+};
+
+// A label file the current volume should get, asked for by loading a session that records one
+// (app/core/session applySessionLabels). The workbench loads it in the background as the Data
+// panel's "Load labels" does, then compares its content hash with the recorded one.
+struct LabelFileRequest {
+    std::string path;                // absolute, or as the session named it (resolved)
+    std::uint64_t expectedHash = 0;  // the session's content_hash; 0: not checked
+    std::string sessionPath;         // the session file, for messages
+};
+
 struct LoadedVolume {
     VolumePtr volume;
     Histogram histogram;
     std::string name;  // the file or folder name the user chose; never a patient identifier
     std::string path;
+    LoadedLabels labels;  // built-in ones (the phantom's) come with the volume; else none
 };
 
 struct SliceViewState {
@@ -43,6 +65,9 @@ struct UiFlags {
     int viewportWidthPx = 0;  // the 3D view's last image size ("frame focal region" fits it)
     int viewportHeightPx = 0;
     bool showDemo = false;
+    // High DPI (ui_scale.h): style, fonts and fixed sizes are multiplied by uiScale (ImGui
+    // units, "points"); the panels read it here.
+    float uiScale = 1.0f;
     bool overlays = true;      // box, focal outline, cursor, triad and text over the 3D view
     int focalHandleDrag = -1;  // 3D view: the resize handle being dragged (focalHandlePoints)
     // Screen rectangles (x, y, w, h in points) of named widgets drawn this frame, written to a
@@ -60,6 +85,7 @@ struct AppState {
     std::string lastError;                 // the most recent failed load, shown in the Data panel
     std::vector<std::string> messages;     // status lines, newest last
     std::uint64_t sceneVersion = 0;        // bumped on every edit of edit.scene (re-render)
+    std::optional<LabelFileRequest> labelRequest;  // consumed by the workbench's label loader
 
     static constexpr std::size_t kMaxRecent = 8;
     bool hasVolume() const { return data.volume != nullptr; }
@@ -70,8 +96,14 @@ struct AppState {
 };
 
 // Makes `loaded` the current volume: window from the header or histogram, the cursor and every
-// slice through the centre, the camera framing the volume. Records the path in recentFiles.
+// slice through the centre, the camera framing the volume. Records the path in recentFiles. The
+// labels of the previous volume go (they belong to its grid); loaded.labels become current.
 void installVolume(AppState& state, LoadedVolume loaded);
+// Makes `labels` the current volume's label volume (the caller checked its grid, as
+// io::loadLabelVolume does) and re-renders. clearLabels removes it; label objects stay in the TFs
+// and match nothing until labels are loaded again.
+void installLabels(AppState& state, LoadedLabels labels);
+void clearLabels(AppState& state);
 // Centres the focal shape on the 3D cursor (paper §6: "place the focal region there").
 void placeFocalAtCursor(AppState& state);
 // Moves the focal shape parallel to the screen so that its centre's projection moves by

@@ -63,6 +63,8 @@ ChangeSet diffRequests(const RenderRequest& before, const RenderRequest& after) 
     const char* reason = nullptr;
     if (before.volume != after.volume) {
         reason = "volume";
+    } else if (before.labels != after.labels) {
+        reason = "labels";  // label objects of either TF may now match other voxels
     } else if (before.width != after.width || before.height != after.height) {
         reason = "image size";
     } else if (!(before.camera == after.camera)) {

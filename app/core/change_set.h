@@ -1,6 +1,6 @@
 // ChangeSet (METHOD §7): a request vs the last rendered one is nothing, focal-only (old and new
-// drawn shape) or everything. Choices: camera, size, volume, context, sampling, features, light,
-// skip, debug view or context TF -> everything; the background alone -> nothing (re-composite).
+// drawn shape) or everything. Choices: camera, size, volume, labels, context, sampling, features,
+// light, skip, debug view or context TF -> everything; the background alone -> nothing.
 #pragma once
 
 #include <cstdint>

@@ -1,7 +1,6 @@
-// LoadTask implementation (issue 6 item 4). One worker thread per load; results cross threads
-// under a mutex; cancellation is cooperative through the ProgressCallback (renderer/progress.h).
-// Any exception in the loader becomes the result's error text, so a failed load never crashes the
-// UI.
+// LoadTask implementation (issue 6 item 4): one worker thread per load, results under a mutex,
+// cooperative cancel (renderer/progress.h); any loader exception becomes the error text, so a
+// failed load never crashes the UI. Phantom labels are rebuilt noise-free on the CT's grid.
 #include "app/core/load_task.h"
 
 #include <chrono>
@@ -9,6 +8,7 @@
 #include <filesystem>
 
 #include "app/core/render_service.h"
+#include "renderer/synthetic/phantom.h"
 
 namespace focal::app {
 
@@ -23,7 +23,7 @@ void LoadTask::join() {
     }
 }
 
-void LoadTask::start(const std::string& path, LoadFunction load) {
+void LoadTask::start(const std::string& path, LoadFunction load, LabelsFunction labels) {
     m_cancel = true;
     join();
     {
@@ -35,7 +35,7 @@ void LoadTask::start(const std::string& path, LoadFunction load) {
     m_cancel = false;
     m_fraction = 0.0;
     m_running = true;
-    m_thread = std::thread([this, path, load = std::move(load)] {
+    m_thread = std::thread([this, path, load = std::move(load), labels = std::move(labels)] {
         lowerThreadPriority();
         const auto t0 = std::chrono::steady_clock::now();
         LoadResult result;
@@ -57,6 +57,10 @@ void LoadTask::start(const std::string& path, LoadFunction load) {
             }
             progress(1.0, "histogram");
             result.loaded.histogram = computeHistogram(*volume, 512);
+            if (labels) {
+                progress(1.0, "labels");
+                result.loaded.labels = labels(path, volume);
+            }
             result.loaded.volume = std::move(volume);
             result.loaded.path = path;
             result.loaded.name = displayName(path);
@@ -100,6 +104,74 @@ std::string displayName(const std::string& path) {
     }
     const std::string name = p.filename().string();
     return name.empty() ? path : name;
+}
+
+LoadedLabels builtInLabels(const std::string& path, const VolumePtr& ct) {
+    LoadedLabels out;
+    // The same spellings io::loadVolume takes for the built-in phantom.
+    if (!ct || (path != "phantom" && path.rfind("phantom:", 0) != 0)) {
+        return out;
+    }
+    synthetic::PhantomOptions options;
+    options.dims = ct->dims();
+    options.spacingMm = ct->spacingMm();
+    options.noise = false;  // labels come from the anatomy alone; the noise pass is skipped
+    VolumePtr labels = synthetic::makeAbdominalPhantom(options).labels;
+    const VolumeGeometry& a = labels->geometry();
+    const VolumeGeometry& b = ct->geometry();
+    if (a.dims != b.dims || a.spacingMm != b.spacingMm || a.originMm != b.originMm ||
+        a.direction != b.direction) {
+        return out;  // not the phantom's grid (cannot happen for io's phantom): no labels
+    }
+    static const char* const kNames[] = {"air",    "body", "liver", "vessel",
+                                         "tumour", "bone", "fat",   "muscle"};
+    out.present = labelsPresent(*labels);
+    for (LabelCount& l : out.present) {
+        if (l.label >= 0 && std::size_t(l.label) < std::size(kNames)) {
+            l.name = kNames[l.label];
+        }
+    }
+    out.volume = std::move(labels);
+    out.name = "phantom labels";
+    return out;
+}
+
+LoadTask::LoadFunction labelVolumeLoader(VolumePtr ct, io::LoadOptions options) {
+    return
+        [ct = std::move(ct), options](const std::string& path, const ProgressCallback& progress) {
+            if (!ct) {
+                throw std::runtime_error(path + ": no volume is loaded to put the labels on");
+            }
+            io::LoadOptions o = options;
+            o.progress = progress;
+            return io::loadLabelVolume(path, *ct, o);
+        };
+}
+
+std::string applyLabelLoad(AppState& state, LoadResult result, const Volume* forVolume) {
+    std::string error;
+    if (result.cancelled) {
+        error = "label load cancelled";
+    } else if (!result.error.empty()) {
+        error = "labels not loaded: " + result.error;
+    } else if (!result.loaded.volume) {
+        error = "labels not loaded: " + result.loaded.path + ": no volume";
+    } else if (state.data.volume.get() != forVolume || forVolume == nullptr) {
+        error = "labels not loaded: " + result.loaded.path +
+                ": the volume changed while the labels were loading";
+    }
+    if (!error.empty()) {
+        state.lastError = error;  // volume and labels stay as they are
+        return error;
+    }
+    LoadedLabels labels;
+    labels.present = labelsPresent(*result.loaded.volume);
+    labels.volume = std::move(result.loaded.volume);
+    labels.path = result.loaded.path;
+    labels.name = result.loaded.name;
+    installLabels(state, std::move(labels));
+    state.lastError.clear();
+    return "";
 }
 
 }  // namespace focal::app

@@ -1,6 +1,6 @@
-// LoadTask: loads a volume on a background thread with progress and cancel (issue 6 item 4).
-// The loader is a function (io::loadVolume in the app, a synthetic maker in tests); the histogram
-// for the window default and the TF backdrop is computed on the same thread.
+// LoadTask: loads a volume or a label volume on a background thread with progress and cancel
+// (issue 6 item 4). The loader is a function (io in the app, a synthetic maker in tests); the
+// histogram is computed on the same thread; applyLabelLoad installs labels or reports the error.
 #pragma once
 
 #include <atomic>
@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "app/core/app_state.h"
+#include "io/volume_loader.h"
 #include "renderer/progress.h"
 
 namespace focal::app {
@@ -25,14 +26,17 @@ struct LoadResult {
 class LoadTask {
 public:
     using LoadFunction = std::function<VolumePtr(const std::string& path, const ProgressCallback&)>;
+    // Labels that come with a loaded volume (the phantom's), computed on the load thread.
+    using LabelsFunction = std::function<LoadedLabels(const std::string& path, const VolumePtr&)>;
 
     LoadTask() = default;
     LoadTask(const LoadTask&) = delete;
     LoadTask& operator=(const LoadTask&) = delete;
     ~LoadTask();
 
-    // Starts loading; a load already running is cancelled and joined first.
-    void start(const std::string& path, LoadFunction load);
+    // Starts loading; a load already running is cancelled and joined first. `labels` (may be
+    // empty) gives the result's loaded.labels.
+    void start(const std::string& path, LoadFunction load, LabelsFunction labels = {});
     void cancel() { m_cancel = true; }
     bool running() const { return m_running; }
     // Progress of the running load: fraction in [0, 1] and the stage name.
@@ -57,5 +61,19 @@ private:
 
 // The display name of a path: its last component (no folders above it).
 std::string displayName(const std::string& path);
+
+// The labels that come with a volume: for `phantom` / `phantom:WxHxD` the phantom's ground-truth
+// labels on the CT's grid, with the anatomical names; for any other path none.
+LoadedLabels builtInLabels(const std::string& path, const VolumePtr& ct);
+
+// The load function of a label volume for `ct` (io::loadLabelVolume: integer voxels, the CT's
+// dims and geometry within 0.01 voxel, else an IoError naming the file and the numbers).
+LoadTask::LoadFunction labelVolumeLoader(VolumePtr ct, io::LoadOptions options = {});
+
+// Applies a finished label load that was started for the CT `forVolume`. Success: the labels
+// become current (installLabels), the error line is cleared. Failure, cancel, or a CT that changed
+// meanwhile: the current volume and labels stay, state.lastError says why (an io error names the
+// file). Returns "" on success, else the message shown.
+std::string applyLabelLoad(AppState& state, LoadResult result, const Volume* forVolume);
 
 }  // namespace focal::app

@@ -143,6 +143,7 @@ void RenderService::loop() {
             }
             RenderInputs inputs;
             inputs.volume = req.volume.get();
+            inputs.labels = req.labels.get();
             inputs.camera = &req.camera;
             inputs.features = features.get();
             inputs.bricks = &bricks;

@@ -26,7 +26,13 @@ namespace focal::app {
 
 // Everything a frame depends on besides the volume and the camera (what the panels edit).
 struct RenderScene {
-    RenderSettings settings;
+    // The workbench's defaults: RenderSettings' own, with the step chosen per context mode from
+    // the bench (SamplingSettings::stepAuto).
+    RenderSettings settings = [] {
+        RenderSettings s;
+        s.sampling.stepAuto = true;
+        return s;
+    }();
     FeatureSettings features;
     TransferFunction contextTf = tfPresetSoftTissue();
     TransferFunction focalTf = tfPresetContrastVessels();
@@ -35,6 +41,7 @@ struct RenderScene {
 
 struct RenderRequest {
     VolumePtr volume;
+    VolumePtr labels;  // the volume's label volume (label objects match it); may be null
     RenderScene scene;
     Camera camera;
     int width = 0;  // full-quality image size in pixels

@@ -1,11 +1,14 @@
 // Session <-> workbench state (see the header). The sidecar is written in world positions with
-// the orbit pose's own camera, so `focal render` gets the same rays and shape bit for bit.
-// METHOD §0 (frames), §2 (features), §3 (TFs); the image size is the 3D view's pixel size.
+// the orbit pose's own camera and names its label volume, so `focal render` gets the same rays,
+// shape and labels bit for bit; loading one brings its labels back. METHOD §0, §2, §3.
 #include "app/core/session.h"
 
 #include <algorithm>
 #include <cmath>
 #include <system_error>
+
+#include "app/cli/cli_common.h"  // isBuiltInPhantom (inline: focal_cli is not linked here)
+#include "app/core/load_task.h"
 
 #ifndef FOCAL_VERSION
 #define FOCAL_VERSION "unknown"
@@ -41,8 +44,93 @@ io::Preset sessionPreset(const AppState& state, int widthPx, int heightPx, const
         info.volumeDims = {v.dims().x, v.dims().y, v.dims().z};
         info.volumeSpacingMm = v.spacingMm();
     }
+    info.labels = sessionLabels(state);
     p.session = info;
     return p;
+}
+
+io::SessionLabels sessionLabels(const AppState& state) {
+    io::SessionLabels out;
+    const LoadedLabels& labels = state.data.labels;
+    if (!labels.volume) {
+        return out;
+    }
+    if (labels.path.empty()) {
+        // Built-in labels come only with the phantom (load_task's builtInLabels); `focal render`
+        // rebuilds them from the phantom volume. Anything else without a file has no record.
+        if (cli::isBuiltInPhantom(state.data.path)) {
+            out.source = io::SessionLabels::Source::Phantom;
+        }
+        return out;
+    }
+    out.source = io::SessionLabels::Source::File;
+    std::error_code ec;
+    // Absolute: `focal render` may run from another folder than the workbench did.
+    const std::filesystem::path absolute = std::filesystem::absolute(labels.path, ec);
+    out.path = ec ? labels.path : absolute.lexically_normal().string();
+    out.contentHash = labels.volume->contentHash();
+    return out;
+}
+
+std::string applySessionLabels(AppState& state, const io::Preset& preset,
+                               const std::filesystem::path& presetPath) {
+    if (!preset.session || !preset.session->labels) {
+        return "";
+    }
+    const io::SessionLabels& record = *preset.session->labels;
+    const std::string field = presetPath.string() + ": session.label_volume";
+    // As applyLabelLoad reports a failed label load: volume and labels stay as they are.
+    auto refuse = [&state](const std::string& why) {
+        state.lastError = "labels not loaded: " + why;
+        return state.lastError;
+    };
+    if (!state.hasVolume()) {
+        return refuse(field + ": no volume is loaded to put the labels on");
+    }
+    const LoadedLabels& current = state.data.labels;
+    const bool builtInNow = current.volume && current.path.empty();
+    switch (record.source) {
+        case io::SessionLabels::Source::None:
+            state.labelRequest.reset();
+            if (current.volume) {
+                clearLabels(state);
+                addMessage(state, "labels cleared (the session has none)");
+            }
+            return "";
+        case io::SessionLabels::Source::Phantom: {
+            state.labelRequest.reset();
+            if (builtInNow) {
+                return "";  // the phantom's own labels are current already
+            }
+            LoadedLabels labels = builtInLabels(state.data.path, state.data.volume);
+            if (!labels.volume) {
+                return refuse(field +
+                              ".source \"phantom\": the built-in labels belong to the built-in "
+                              "volume (phantom or phantom:WxHxD), but the volume is " +
+                              state.data.name);
+            }
+            installLabels(state, std::move(labels));
+            state.lastError.clear();
+            addMessage(state, "labels: phantom labels (from the session)");
+            return "";
+        }
+        case io::SessionLabels::Source::File:
+            break;
+    }
+    const std::filesystem::path file = io::sessionLabelFile(presetPath, record);
+    std::error_code ec;
+    if (!std::filesystem::exists(file, ec)) {
+        return refuse(field + ".path: the label file " + file.string() +
+                      " does not exist (the session was saved with it)");
+    }
+    if (current.volume && !builtInNow && record.contentHash != 0 &&
+        current.volume->contentHash() == record.contentHash &&
+        std::filesystem::equivalent(current.path, file, ec)) {
+        state.labelRequest.reset();
+        return "";  // these labels are current already
+    }
+    state.labelRequest = LabelFileRequest{file.string(), record.contentHash, presetPath.string()};
+    return "";
 }
 
 std::vector<std::string> applyPreset(AppState& state, const io::Preset& preset,

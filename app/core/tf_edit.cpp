@@ -4,7 +4,9 @@
 #include "app/core/tf_edit.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <stdexcept>
 
 namespace focal::app {
 
@@ -143,6 +145,87 @@ TfObject makeIntervalObject(const std::string& name, float loHu, float hiHu, con
     o.colour = glm::clamp(colour, vec3(0.0f), vec3(1.0f));
     o.opacity = std::clamp(opacity, 0.0f, 1.0f);
     return o;
+}
+
+std::vector<LabelCount> labelsPresent(const Volume& labels) {
+    std::vector<std::uint64_t> counts(std::size_t(TransferFunction::kMaxLabel) + 1, 0);
+    // Negative values and values above kMaxLabel cannot be named by an object: not listed.
+    for (const std::int16_t v : labels.int16Voxels()) {
+        if (v >= 0 && std::size_t(v) < counts.size()) {
+            ++counts[std::size_t(v)];
+        }
+    }
+    std::vector<LabelCount> out;
+    for (std::size_t l = 0; l < counts.size(); ++l) {
+        if (counts[l] > 0) {
+            out.push_back(LabelCount{int(l), counts[l], {}});
+        }
+    }
+    return out;
+}
+
+std::string labelDisplayName(const LabelCount& label) {
+    return label.name.empty() ? "label " + std::to_string(label.label) : label.name;
+}
+
+vec3 defaultLabelColour(int label) {
+    // Twelve hues far apart; label 0 (usually background) gets grey so it reads as "nothing".
+    static constexpr std::array<std::array<float, 3>, 12> kPalette{{{0.90f, 0.30f, 0.25f},
+                                                                    {0.95f, 0.65f, 0.20f},
+                                                                    {0.30f, 0.75f, 0.30f},
+                                                                    {0.25f, 0.55f, 0.95f},
+                                                                    {0.85f, 0.85f, 0.30f},
+                                                                    {0.70f, 0.35f, 0.85f},
+                                                                    {0.30f, 0.85f, 0.85f},
+                                                                    {0.95f, 0.45f, 0.70f},
+                                                                    {0.60f, 0.45f, 0.30f},
+                                                                    {0.55f, 0.80f, 0.55f},
+                                                                    {0.45f, 0.45f, 0.80f},
+                                                                    {0.80f, 0.60f, 0.55f}}};
+    if (label <= 0) {
+        return vec3(0.5f);
+    }
+    const auto& c = kPalette[std::size_t(label - 1) % kPalette.size()];
+    return vec3(c[0], c[1], c[2]);
+}
+
+TfObject makeLabelObject(const std::string& name, int label, const vec3& colour, float opacity,
+                         bool enabled) {
+    if (label < 0 || label > TransferFunction::kMaxLabel) {
+        throw std::invalid_argument("label object: label must be 0 ... " +
+                                    std::to_string(TransferFunction::kMaxLabel) + ", got " +
+                                    std::to_string(label));
+    }
+    TfObject o;
+    o.name = name;
+    o.kind = TfObjectKind::Label;
+    o.label = label;
+    o.colour = glm::clamp(colour, vec3(0.0f), vec3(1.0f));
+    o.opacity = std::isfinite(opacity) ? std::clamp(opacity, 0.0f, 1.0f) : 0.0f;
+    o.enabled = enabled;
+    return o;
+}
+
+int addObject(TransferFunction& tf, TfObject object) {
+    tf.objects.push_back(std::move(object));
+    return int(tf.objects.size()) - 1;
+}
+
+bool removeObject(TransferFunction& tf, int index) {
+    if (index < 0 || std::size_t(index) >= tf.objects.size()) {
+        return false;
+    }
+    tf.objects.erase(tf.objects.begin() + index);
+    return true;
+}
+
+int findLabelObject(const TransferFunction& tf, int label) {
+    for (std::size_t i = 0; i < tf.objects.size(); ++i) {
+        if (tf.objects[i].kind == TfObjectKind::Label && tf.objects[i].label == label) {
+            return int(i);
+        }
+    }
+    return -1;
 }
 
 }  // namespace focal::app

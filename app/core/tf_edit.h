@@ -1,13 +1,15 @@
-// TF editing math (issue 6 item 5), window-free and unit-tested: plot mapping, point hit test,
+// TF editing math (issue 6 items 4-5), window-free and unit-tested: plot mapping, point hit test,
 // add/remove/move keeping points sorted, window/level-style shift+scale of the whole TF, log
-// histogram bars. METHOD §3: alpha per h_ref mm; the log opacity axis spans 3 decades.
+// histogram bars, label objects from the labels present. METHOD §3: alpha per h_ref mm.
 #pragma once
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "renderer/math.h"
 #include "renderer/transfer_function.h"
+#include "renderer/volume.h"
 
 namespace focal::app {
 
@@ -59,5 +61,36 @@ std::vector<float> logHistogramHeights(const std::vector<std::uint64_t>& counts)
 // An HU-interval object over [loHu, hiHu] with a colour (named objects, METHOD §3).
 TfObject makeIntervalObject(const std::string& name, float loHu, float hiHu, const vec3& colour,
                             float opacity);
+
+// One label value present in a label volume, with its voxel count and a display name ("" when the
+// volume's source names none; the panels then show "label N").
+struct LabelCount {
+    int label = 0;
+    std::uint64_t voxels = 0;
+    std::string name;
+};
+// The label values present in `labels`, ascending, with voxel counts. Only values a label object
+// can name (0 ... TransferFunction::kMaxLabel) are listed; a float volume lists nothing (io
+// refuses non-integer label volumes, so this only guards a programmer error).
+std::vector<LabelCount> labelsPresent(const Volume& labels);
+// "liver" or, for an unnamed label, "label 7": the default name of a new label object.
+std::string labelDisplayName(const LabelCount& label);
+// A fixed, well separated colour per label value (linear RGB), the default of a new object.
+vec3 defaultLabelColour(int label);
+
+// A label object (METHOD §3: it contains the samples whose nearest label voxel is `label`; label
+// objects are tested before the HU intervals). Colour clamped to [0, 1], opacity to [0, 1].
+// Throws std::invalid_argument when label is outside 0 ... TransferFunction::kMaxLabel.
+TfObject makeLabelObject(const std::string& name, int label, const vec3& colour, float opacity,
+                         bool enabled = true);
+// Appends `object` to tf.objects and returns its index. Label objects are classified before the
+// interval objects whatever their list position, so appending never changes another object's
+// result; among label objects the first enabled one with a label wins, so a second object for an
+// already used label only matters once the first is disabled or removed.
+int addObject(TransferFunction& tf, TfObject object);
+// Removes object i; false when i is out of range.
+bool removeObject(TransferFunction& tf, int index);
+// The index of the first label object for `label`, or -1.
+int findLabelObject(const TransferFunction& tf, int label);
 
 }  // namespace focal::app

@@ -1,6 +1,6 @@
 // Data panel (issue 6 item 4): path / in-app browser / recent files / DICOM series picker, load
-// progress with cancel, the last error (the current volume stays), volume facts and warnings.
-// Folder listings are refreshed only when the folder changes (no per-frame filesystem scans).
+// progress with cancel, the last error (the current volume stays), volume facts and warnings, and
+// the optional label volume. Folder listings are refreshed only when the folder changes.
 #include <imgui.h>
 
 #include <algorithm>
@@ -54,7 +54,23 @@ void requestLoad(DataPanelState& ui, const std::string& path, const std::string&
     ui.requestOptions.seriesUid = seriesUid;
 }
 
-void drawBrowser(DataPanelState& ui) {
+void requestLabelLoad(DataPanelState& ui, const std::string& path) {
+    ui.labelLoadRequested = true;
+    ui.labelRequestPath = path;
+}
+
+// The last item's screen rectangle under `name` in the screenshot layout (the gui tests use it).
+void recordWidget(AppState& state, const char* name) {
+    const ImVec2 lo = ImGui::GetItemRectMin();
+    const ImVec2 hi = ImGui::GetItemRectMax();
+    state.ui.widgetRects.push_back(
+        {name, {double(lo.x), double(lo.y), double(hi.x - lo.x), double(hi.y - lo.y)}});
+}
+
+void drawBrowser(DataPanelState& ui, bool haveVolume, float scale) {
+    if (!haveVolume) {
+        ui.browseForLabels = false;  // labels need a volume to belong to
+    }
     if (ui.browseDir.empty()) {
         std::error_code ec;
         ui.browseDir = fs::current_path(ec).string();
@@ -67,16 +83,31 @@ void drawBrowser(DataPanelState& ui) {
         ui.browseDir = fs::path(ui.browseDir).parent_path().string();
     }
     ImGui::SameLine();
-    if (ImGui::SmallButton("Load this folder (DICOM)")) {
-        requestLoad(ui, ui.browseDir, "");
-        ui.pathInput = ui.browseDir;
+    if (ImGui::SmallButton(ui.browseForLabels ? "Load this folder as labels (DICOM)"
+                                              : "Load this folder (DICOM)")) {
+        if (ui.browseForLabels) {
+            ui.labelPathInput = ui.browseDir;
+            requestLabelLoad(ui, ui.browseDir);
+        } else {
+            requestLoad(ui, ui.browseDir, "");
+            ui.pathInput = ui.browseDir;
+        }
     }
-    ImGui::BeginChild("##browser", ImVec2(0, 150), true);
+    if (haveVolume) {
+        ImGui::Checkbox("picks the label volume", &ui.browseForLabels);
+        itemTooltip("On: a click fills the label path and a double-click loads it as labels.");
+    }
+    ImGui::BeginChild("##browser", ImVec2(0, 150.0f * scale), true);
     for (const std::string& name : ui.browseEntries) {
         if (ImGui::Selectable(name.c_str(), false, ImGuiSelectableFlags_AllowDoubleClick)) {
             const std::string full = (fs::path(ui.browseDir) / name).string();
             if (name.back() == '/') {
                 ui.browseDir = (fs::path(ui.browseDir) / name.substr(0, name.size() - 1)).string();
+            } else if (ui.browseForLabels) {
+                ui.labelPathInput = full;
+                if (ImGui::IsMouseDoubleClicked(ImGuiMouseButton_Left)) {
+                    requestLabelLoad(ui, full);
+                }
             } else {
                 ui.pathInput = full;
                 if (ImGui::IsMouseDoubleClicked(ImGuiMouseButton_Left)) {
@@ -118,11 +149,74 @@ void drawVolumeFacts(const AppState& state) {
     }
 }
 
+// The optional label volume (issue 6 item 4), in a tree node closed by default (one line, so the
+// panels below keep their place): a path (typed or from the browser), load, the label values it
+// holds, clear. A failure shows in the error line and keeps volume and labels.
+void drawLabels(AppState& state, const LoadTask& labelLoading, DataPanelState& ui) {
+    const float scale = state.ui.uiScale;
+    const LoadedLabels& labels = state.data.labels;
+    if (labelLoading.running()) {
+        char overlay[128];
+        std::snprintf(overlay, sizeof overlay, "labels %.0f %%", 100.0 * labelLoading.fraction());
+        ImGui::ProgressBar(float(labelLoading.fraction()), ImVec2(-70.0f * scale, 0.0f), overlay);
+        ImGui::SameLine();
+        ui.cancelLabels = ImGui::Button("Cancel##labels");
+    }
+    char title[160];
+    if (labels.volume) {
+        std::snprintf(title, sizeof title, "Label volume: %s, %zu values###labels",
+                      labels.name.c_str(), labels.present.size());
+    } else {
+        std::snprintf(title, sizeof title, "Label volume: none###labels");
+    }
+    const bool open = ImGui::TreeNode(title);
+    recordWidget(state, "labels-node");
+    itemTooltip(
+        "Optional: an integer volume on the CT's grid whose values the TFs' label objects colour "
+        "(METHOD §3).");
+    if (!open) {
+        return;
+    }
+    ImGui::SetNextItemWidth(-110.0f * scale);
+    const bool enter = inputString("##labels", ui.labelPathInput);
+    itemTooltip(
+        "An integer volume on the same grid as the CT (dims, spacing, origin, direction within "
+        "0.01 voxel): .nrrd/.nhdr, .nii/.nii.gz, .mha/.mhd or DICOM.");
+    ImGui::SameLine();
+    ImGui::BeginDisabled(labelLoading.running());
+    if ((ImGui::Button("Load labels") || enter) && !ui.labelPathInput.empty()) {
+        requestLabelLoad(ui, ui.labelPathInput);
+    }
+    ImGui::EndDisabled();
+    recordWidget(state, "labels-load");
+    if (ImGui::SmallButton("Browse for labels")) {
+        ui.showBrowser = true;
+        ui.browseForLabels = true;
+    }
+    if (labels.volume) {
+        ImGui::SameLine();
+        if (ImGui::SmallButton("Clear labels")) {
+            ui.clearLabelsRequested = true;
+        }
+        itemTooltip("Removes the label volume; label objects stay in the TFs and match nothing.");
+        if (!labels.path.empty()) {
+            ImGui::TextDisabled("%s", labels.path.c_str());
+        }
+        for (const LabelCount& l : labels.present) {
+            ImGui::BulletText("%4d  %-10s %10llu voxels", l.label, labelDisplayName(l).c_str(),
+                              static_cast<unsigned long long>(l.voxels));
+        }
+    }
+    ImGui::TreePop();
+}
+
 }  // namespace
 
-bool drawDataPanel(AppState& state, const LoadTask& loading, DataPanelState& ui, bool& cancel) {
+bool drawDataPanel(AppState& state, const LoadTask& loading, const LoadTask& labelLoading,
+                   DataPanelState& ui, bool& cancel) {
     cancel = false;
-    ImGui::SetNextItemWidth(-60.0f);
+    ui.cancelLabels = false;
+    ImGui::SetNextItemWidth(-60.0f * state.ui.uiScale);
     const bool enter = inputString("##path", ui.pathInput);
     itemTooltip(
         "A DICOM folder, a DICOM file, .nrrd/.nhdr, .nii/.nii.gz, .mha/.mhd, or phantom[:WxHxD]. "
@@ -138,6 +232,7 @@ bool drawDataPanel(AppState& state, const LoadTask& loading, DataPanelState& ui,
         requestLoad(ui, ui.pathInput, uid);
     }
     ImGui::EndDisabled();
+    recordWidget(state, "load-button");
 
     // Series picker for DICOM folders (listed on request: it reads every header).
     std::error_code ec;
@@ -166,7 +261,7 @@ bool drawDataPanel(AppState& state, const LoadTask& loading, DataPanelState& ui,
     }
     ImGui::Checkbox("Browse files", &ui.showBrowser);
     if (ui.showBrowser) {
-        drawBrowser(ui);
+        drawBrowser(ui, state.hasVolume(), state.ui.uiScale);
     }
     if (!state.recentFiles.empty() && ImGui::TreeNode("Recent")) {
         for (const std::string& path : state.recentFiles) {
@@ -186,7 +281,8 @@ bool drawDataPanel(AppState& state, const LoadTask& loading, DataPanelState& ui,
         char overlay[128];
         std::snprintf(overlay, sizeof overlay, "%s %.0f %%", stage.c_str(),
                       100.0 * loading.fraction());
-        ImGui::ProgressBar(float(loading.fraction()), ImVec2(-70.0f, 0.0f), overlay);
+        ImGui::ProgressBar(float(loading.fraction()), ImVec2(-70.0f * state.ui.uiScale, 0.0f),
+                           overlay);
         ImGui::SameLine();
         cancel = ImGui::Button("Cancel");
         ImGui::TextDisabled("loading %s", displayName(loading.path()).c_str());
@@ -202,6 +298,7 @@ bool drawDataPanel(AppState& state, const LoadTask& loading, DataPanelState& ui,
     ImGui::Separator();
     if (state.hasVolume()) {
         drawVolumeFacts(state);
+        drawLabels(state, labelLoading, ui);
     } else {
         ImGui::TextDisabled("no volume loaded");
     }

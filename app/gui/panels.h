@@ -25,13 +25,21 @@ struct DataPanelState {
     std::string seriesListedFor;
     int seriesPick = 0;
     bool showBrowser = false;
+    bool browseForLabels = false;  // the browser fills (and double-click loads) the label path
+    std::string labelPathInput;    // the optional label volume of the current volume
     // Set by the panel, consumed by the workbench:
     bool loadRequested = false;
     std::string requestPath;
     io::LoadOptions requestOptions;
+    bool labelLoadRequested = false;  // load labelRequestPath for the current volume
+    std::string labelRequestPath;
+    bool clearLabelsRequested = false;
+    bool cancelLabels = false;
 };
 
-bool drawDataPanel(AppState& state, const LoadTask& loading, DataPanelState& ui, bool& cancel);
+// `labelLoading` is the task that loads label volumes (LoadTask + labelVolumeLoader).
+bool drawDataPanel(AppState& state, const LoadTask& loading, const LoadTask& labelLoading,
+                   DataPanelState& ui, bool& cancel);
 // Window/level presets and sliders, slice indices, the 3D cursor (paper §6 slice navigator).
 bool drawSlicePanel(AppState& state);
 // Camera: projection, standard views, reset (issue 6 item 1).

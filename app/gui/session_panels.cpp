@@ -1,6 +1,6 @@
 // Features, Transfer functions, Presets and A/B panels (issue 6 items 4-6): edit RenderScene
-// (features, TFs), load presets/sessions through app/core/session, and set up the A/B
-// comparison. Tooltips name unit and METHOD section. The paper figures are listed first.
+// (features, TFs), load and save presets/sessions (label volume included) through app/core/session,
+// and set up the A/B comparison. Tooltips name unit and METHOD section; paper figures come first.
 #include <imgui.h>
 
 #include <algorithm>
@@ -80,10 +80,12 @@ bool drawTfPanel(AppState& state, TfPanelState& ui) {
         "Separate transfer functions outside and inside the focal region (METHOD §3, "
         "§6).");
     RenderScene& scene = state.edit.scene;
+    const std::vector<LabelCount>* labels =
+        state.data.labels.volume ? &state.data.labels.present : nullptr;
     if (ui.tab == 0) {
-        return drawTfEditor("ctx", scene.contextTf, state.data.histogram, ui.context);
+        return drawTfEditor("ctx", scene.contextTf, state.data.histogram, labels, ui.context);
     }
-    return drawTfEditor("focal", scene.focalTf, state.data.histogram, ui.focal);
+    return drawTfEditor("focal", scene.focalTf, state.data.histogram, labels, ui.focal);
 }
 
 std::string loadPresetFile(AppState& state, const std::filesystem::path& path, double aspect,
@@ -93,6 +95,12 @@ std::string loadPresetFile(AppState& state, const std::filesystem::path& path, d
         std::vector<std::string> w = loaded.warnings;
         for (const std::string& x : applyPreset(state, loaded.preset, aspect)) {
             w.push_back(x);
+        }
+        // A session's label volume: a failure is reported as the Data panel reports one (volume
+        // and labels stay); the settings above are loaded all the same.
+        const std::string labelError = applySessionLabels(state, loaded.preset, path);
+        if (!labelError.empty()) {
+            w.push_back(labelError);
         }
         warnings.clear();
         for (const std::string& x : w) {
@@ -156,13 +164,16 @@ bool drawPresetsPanel(AppState& state, PresetsPanelState& ui, double nowS) {
     }
     ImGui::Separator();
     ImGui::InputText("session", ui.sessionPath, sizeof ui.sessionPath);
-    itemTooltip("A session JSON: every setting, the features, the camera (world mm, METHOD §0).");
+    itemTooltip(
+        "A session JSON: every setting, the features, the camera (world mm, METHOD §0) and the "
+        "label volume (session.label_volume; loading it loads those labels).");
     if (ImGui::Button("load session")) {
         load(ui.sessionPath);
     }
     ImGui::SameLine();
     if (ImGui::Button("save session")) {
         try {
+            // sessionPreset records the label volume too (sessionLabels), as exports do.
             io::savePreset(ui.sessionPath,
                            sessionPreset(state, ui.viewportW, ui.viewportH, kViewBackground));
             ui.message = std::string("saved ") + ui.sessionPath;

@@ -1,5 +1,5 @@
-// TF editor widget (see the header): ImGui 1.86 draw list over an InvisibleButton; the math is in
-// app/core/tf_edit (unit-tested). METHOD §3: alpha per h_ref mm, piecewise linear over HU.
+// TF editor widget (see the header): ImGui 1.86 draw list over an InvisibleButton; the math and the
+// label objects are in app/core/tf_edit (unit-tested). METHOD §3: alpha per h_ref mm.
 // Choices: the curve is drawn from the exact TF (evaluate), one sample per pixel column.
 #include "app/gui/tf_editor.h"
 
@@ -47,10 +47,79 @@ bool presetButtons(TransferFunction& tf) {
     return changed;
 }
 
+// "add label object": a label present in the label volume, with name, colour, opacity and the
+// enabled flag; the object goes through tf_edit (addObject / makeLabelObject) like every TF edit.
+bool drawAddLabelObject(TransferFunction& tf, const std::vector<LabelCount>* labels,
+                        TfEditorState& ui, float scale) {
+    if (labels == nullptr) {
+        ImGui::TextDisabled("label objects: no label volume (load one in the Data panel)");
+        return false;
+    }
+    if (labels->empty()) {
+        ImGui::TextDisabled("label objects: the label volume holds no label 0 ... %d",
+                            TransferFunction::kMaxLabel);
+        return false;
+    }
+    if (ui.newLabelFor < 0) {
+        // First use: the first label above 0 (0 is usually the background).
+        const auto it = std::find_if(labels->begin(), labels->end(),
+                                     [](const LabelCount& l) { return l.label > 0; });
+        ui.newLabelPick = it == labels->end() ? 0 : int(it - labels->begin());
+    }
+    ui.newLabelPick = std::clamp(ui.newLabelPick, 0, int(labels->size()) - 1);
+    const LabelCount& pick = (*labels)[std::size_t(ui.newLabelPick)];
+    if (ui.newLabelFor != pick.label) {
+        // A new pick refills the fields with that label's name and default colour.
+        ui.newLabelFor = pick.label;
+        std::snprintf(ui.newLabelName, sizeof ui.newLabelName, "%s",
+                      labelDisplayName(pick).c_str());
+        ui.newLabelColour = defaultLabelColour(pick.label);
+    }
+    char current[96];
+    std::snprintf(current, sizeof current, "%d  %s", pick.label, labelDisplayName(pick).c_str());
+    ImGui::TextDisabled("new label object");
+    ImGui::SetNextItemWidth(160.0f * scale);
+    if (ImGui::BeginCombo("label", current)) {
+        for (std::size_t i = 0; i < labels->size(); ++i) {
+            const LabelCount& l = (*labels)[i];
+            char item[128];
+            std::snprintf(item, sizeof item, "%d  %s  (%llu voxels)%s", l.label,
+                          labelDisplayName(l).c_str(), static_cast<unsigned long long>(l.voxels),
+                          findLabelObject(tf, l.label) >= 0 ? "  [has object]" : "");
+            if (ImGui::Selectable(item, int(i) == ui.newLabelPick)) {
+                ui.newLabelPick = int(i);
+            }
+        }
+        ImGui::EndCombo();
+    }
+    itemTooltip(
+        "A label value present in the label volume (METHOD §3: a label object contains the "
+        "samples whose nearest label voxel has this value; tested before HU objects).");
+    ImGui::SetNextItemWidth(120.0f * scale);
+    ImGui::InputText("##labelname", ui.newLabelName, sizeof ui.newLabelName);
+    ImGui::SameLine();
+    ImGui::ColorEdit3("##labelcolour", &ui.newLabelColour.x,
+                      ImGuiColorEditFlags_NoInputs | ImGuiColorEditFlags_Float);
+    ImGui::SameLine();
+    ImGui::Checkbox("enabled##label", &ui.newLabelEnabled);
+    ImGui::SetNextItemWidth(120.0f * scale);
+    ImGui::SliderFloat("opacity##label", &ui.newLabelOpacity, 0.0f, 1.0f, "%.3f");
+    itemTooltip("The new object's opacity per h_ref mm (METHOD §3).");
+    ImGui::SameLine();
+    bool changed = false;
+    if (ImGui::SmallButton("add label object")) {
+        addObject(tf, makeLabelObject(ui.newLabelName, pick.label, ui.newLabelColour,
+                                      ui.newLabelOpacity, ui.newLabelEnabled));
+        changed = true;
+    }
+    itemTooltip("Adds the label object (undo: Ctrl+Z). The first enabled object of a label wins.");
+    return changed;
+}
+
 }  // namespace
 
 bool drawTfEditor(const char* id, TransferFunction& tf, const Histogram& histogram,
-                  TfEditorState& ui) {
+                  const std::vector<LabelCount>* labels, TfEditorState& ui) {
     ImGui::PushID(id);
     const bool preset = presetButtons(tf);
     bool changed = false;
@@ -59,7 +128,8 @@ bool drawTfEditor(const char* id, TransferFunction& tf, const Histogram& histogr
         ui.viewHiHu = float(std::max(histogram.hi, histogram.lo + 1.0));
         ui.rangeFromHistogram = false;
     }
-    const float scale = ImGui::GetIO().FontGlobalScale;
+    // The UI scale as the font shows it (13 px at scale 1; high DPI multiplies it).
+    const float scale = ImGui::GetFontSize() / 13.0f;
     const ImVec2 origin = ImGui::GetCursorScreenPos();
     const ImVec2 size(std::max(50.0f, ImGui::GetContentRegionAvail().x), 130.0f * scale);
     ImGui::InvisibleButton("plot", size,
@@ -215,8 +285,8 @@ bool drawTfEditor(const char* id, TransferFunction& tf, const Histogram& histogr
     }
     itemTooltip("Alpha is the opacity of a slab this thick, mm (METHOD §3 step correction).");
 
-    // Named objects: HU ranges with a colour.
-    ImGui::TextDisabled("objects (HU ranges)");
+    // Named objects: HU ranges and labels, each with a colour.
+    ImGui::TextDisabled("objects (HU ranges, labels)");
     int remove = -1;
     for (std::size_t i = 0; i < tf.objects.size(); ++i) {
         TfObject& o = tf.objects[i];
@@ -239,14 +309,22 @@ bool drawTfEditor(const char* id, TransferFunction& tf, const Histogram& histogr
             itemTooltip("Linear fall-off width outside [lo, hi], HU (METHOD §3).");
         } else {
             ImGui::Text("label %d", o.label);
+            if (labels != nullptr) {
+                const bool present =
+                    std::any_of(labels->begin(), labels->end(),
+                                [&](const LabelCount& l) { return l.label == o.label; });
+                if (!present) {
+                    ImGui::SameLine();
+                    ImGui::TextDisabled("(not in the label volume)");
+                }
+            }
         }
         changed |= ImGui::SliderFloat("opacity", &o.opacity, 0.0f, 1.0f, "%.3f");
         itemTooltip("Object opacity per h_ref mm (METHOD §3).");
         ImGui::PopID();
     }
     if (remove >= 0) {
-        tf.objects.erase(tf.objects.begin() + remove);
-        changed = true;
+        changed |= removeObject(tf, remove);
     }
     ImGui::SetNextItemWidth(100.0f * scale);
     ImGui::InputText("##name", ui.newObjectName, sizeof ui.newObjectName);
@@ -258,6 +336,7 @@ bool drawTfEditor(const char* id, TransferFunction& tf, const Histogram& histogr
         changed = true;
     }
     itemTooltip("A named HU-interval object with its own colour and opacity (METHOD §3).");
+    changed |= drawAddLabelObject(tf, labels, ui, scale);
     if (changed) {
         markEdited(tf);
     }

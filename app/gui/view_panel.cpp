@@ -34,7 +34,7 @@ bool drawViewPanel(AppState& state) {
         if (i % 3 != 0) {
             ImGui::SameLine();
         }
-        if (ImGui::Button(toString(views[i]), ImVec2(90, 0))) {
+        if (ImGui::Button(toString(views[i]), ImVec2(90.0f * state.ui.uiScale, 0))) {
             state.orbit.setStandardView(views[i]);
             changed = true;
         }
@@ -67,7 +67,7 @@ void drawHelpWindow(AppState& state) {
     if (!state.ui.showHelp) {
         return;
     }
-    ImGui::SetNextWindowSize(ImVec2(430, 0), ImGuiCond_Appearing);
+    ImGui::SetNextWindowSize(ImVec2(430.0f * state.ui.uiScale, 0), ImGuiCond_Appearing);
     if (ImGui::Begin("Help: shortcuts and mouse", &state.ui.showHelp)) {
         const char* rows[][2] = {
             {"F1", "this help"},

@@ -22,9 +22,9 @@ ImVec2 toIm(const dvec2& p) {
     return ImVec2(float(p.x), float(p.y));
 }
 
-void drawTriad(ImDrawList* draw, const OrbitPose& pose, const ScreenRect& rect) {
-    const float len = 32.0f;
-    const ImVec2 o(float(rect.x) + 48.0f, float(rect.y + rect.h) - 48.0f);
+void drawTriad(ImDrawList* draw, const OrbitPose& pose, const ScreenRect& rect, float ui) {
+    const float len = 32.0f * ui;
+    const ImVec2 o(float(rect.x) + 48.0f * ui, float(rect.y + rect.h) - 48.0f * ui);
     const dvec3 right = pose.right();
     const dvec3 up = pose.up();
     const std::array<dvec3, 3> axes{dvec3(1, 0, 0), dvec3(0, 1, 0), dvec3(0, 0, 1)};
@@ -35,9 +35,9 @@ void drawTriad(ImDrawList* draw, const OrbitPose& pose, const ScreenRect& rect) 
     for (std::size_t a = 0; a < 3; ++a) {
         const ImVec2 d(float(glm::dot(axes[a], right)) * len, -float(glm::dot(axes[a], up)) * len);
         draw->AddLine(o, ImVec2(o.x + d.x, o.y + d.y), colours[a], 2.0f);
-        shadowText(draw, ImVec2(o.x + 1.25f * d.x - 4.0f, o.y + 1.25f * d.y - 7.0f), colours[a],
-                   plus[a]);
-        shadowText(draw, ImVec2(o.x - 1.1f * d.x - 4.0f, o.y - 1.1f * d.y - 7.0f),
+        shadowText(draw, ImVec2(o.x + 1.25f * d.x - 4.0f * ui, o.y + 1.25f * d.y - 7.0f * ui),
+                   colours[a], plus[a]);
+        shadowText(draw, ImVec2(o.x - 1.1f * d.x - 4.0f * ui, o.y - 1.1f * d.y - 7.0f * ui),
                    IM_COL32(150, 150, 150, 200), minus[a]);
     }
 }
@@ -45,7 +45,7 @@ void drawTriad(ImDrawList* draw, const OrbitPose& pose, const ScreenRect& rect) 
 // The focal shape's outline: its three principal ellipses (sphere, ellipsoid, cylinder ends) or
 // the edges of its local box (box, wedge), projected with the renderer's camera.
 void drawFocalOutline(ImDrawList* draw, const FocalShape& shape, const Camera& camera,
-                      const ScreenRect& rect) {
+                      const ScreenRect& rect, float ui) {
     if (shape.isEmpty()) {
         return;
     }
@@ -69,7 +69,7 @@ void drawFocalOutline(ImDrawList* draw, const FocalShape& shape, const Camera& c
             ImVec2 cur;
             const bool ok = screen(pointAt(i % n), cur);
             if (ok && prevOk) {
-                draw->AddLine(prev, cur, kFocalColour, 1.5f);
+                draw->AddLine(prev, cur, kFocalColour, 1.5f * ui);
             }
             prev = cur;
             prevOk = ok;
@@ -135,6 +135,8 @@ bool drawViewport3D(AppState& state, const ScreenRect& rect, const ViewportImage
 
     bool changed = false;
     const ImGuiIO& io = ImGui::GetIO();
+    // Overlay sizes are points x the UI scale (high DPI); positions are points, like the mouse.
+    const float ui = state.ui.uiScale;
     const bool inside = io.MousePos.x >= lo.x && io.MousePos.y >= lo.y && io.MousePos.x < hi.x &&
                         io.MousePos.y < hi.y;
     const Camera viewCamera = state.orbit.pose().toCamera();
@@ -147,7 +149,7 @@ bool drawViewport3D(AppState& state, const ScreenRect& rect, const ViewportImage
         ImGui::IsMouseClicked(ImGuiMouseButton_Left)) {
         // A click on a handle square starts a resize along its axis (issue 6 item 2).
         const auto handles = focalHandlePoints(state.edit.scene.focal);
-        double best = 7.0 * 7.0;
+        double best = 7.0 * 7.0 * double(ui * ui);
         for (int i = 0; i < 6; ++i) {
             const ProjectedPoint p =
                 project(viewCamera, handles[std::size_t(i)], int(rect.w), int(rect.h));
@@ -233,7 +235,7 @@ bool drawViewport3D(AppState& state, const ScreenRect& rect, const ViewportImage
             }
         }
         if (state.edit.scene.settings.focal.enabled) {
-            drawFocalOutline(draw, state.edit.scene.focal, camera, rect);
+            drawFocalOutline(draw, state.edit.scene.focal, camera, rect, ui);
             const auto handles = focalHandlePoints(state.edit.scene.focal);
             for (int i = 0; i < 6; ++i) {
                 const ProjectedPoint p = project(camera, handles[std::size_t(i)], w, h);
@@ -241,7 +243,7 @@ bool drawViewport3D(AppState& state, const ScreenRect& rect, const ViewportImage
                     continue;
                 }
                 const ImVec2 c = toIm(dvec2(rect.x, rect.y) + p.pixel);
-                const float r = i == state.ui.focalHandleDrag ? 5.0f : 3.5f;
+                const float r = (i == state.ui.focalHandleDrag ? 5.0f : 3.5f) * ui;
                 draw->AddRectFilled(ImVec2(c.x - r, c.y - r), ImVec2(c.x + r, c.y + r),
                                     kFocalColour);
             }
@@ -250,18 +252,20 @@ bool drawViewport3D(AppState& state, const ScreenRect& rect, const ViewportImage
         const ProjectedPoint pc = project(camera, state.edit.cursorWorldMm, w, h);
         if (pc.inFront) {
             const ImVec2 c = toIm(dvec2(rect.x, rect.y) + pc.pixel);
-            draw->AddLine(ImVec2(c.x - 9, c.y), ImVec2(c.x + 9, c.y), kCursorColour, 2.0f);
-            draw->AddLine(ImVec2(c.x, c.y - 9), ImVec2(c.x, c.y + 9), kCursorColour, 2.0f);
+            const float arm = 9.0f * ui;
+            draw->AddLine(ImVec2(c.x - arm, c.y), ImVec2(c.x + arm, c.y), kCursorColour, 2.0f * ui);
+            draw->AddLine(ImVec2(c.x, c.y - arm), ImVec2(c.x, c.y + arm), kCursorColour, 2.0f * ui);
             report.cursorPx = dvec2(c.x, c.y);
         }
     }
     if (state.ui.overlays) {
-        drawTriad(draw, state.orbit.pose(), rect);
+        drawTriad(draw, state.orbit.pose(), rect, ui);
         char line[128];
         std::snprintf(line, sizeof line, "3D  %s  %s",
                       state.orbit.pose().orthographic ? "orthographic" : "perspective",
                       image.status);
-        shadowText(draw, ImVec2(lo.x + 6, lo.y + 4), IM_COL32(230, 230, 230, 255), line);
+        shadowText(draw, ImVec2(lo.x + 6.0f * ui, lo.y + 4.0f * ui), IM_COL32(230, 230, 230, 255),
+                   line);
         if (state.ui.showStats && image.stats != nullptr) {
             const FrameStats& st = *image.stats;
             const double cells = double(st.counters.cellsSampled + st.counters.cellsSkipped);
@@ -278,7 +282,7 @@ bool drawViewport3D(AppState& state, const ScreenRect& rect, const ViewportImage
                           skipped, static_cast<unsigned long long>(st.bricksVisible),
                           static_cast<unsigned long long>(st.bricksTotal));
             const ImVec2 size = ImGui::CalcTextSize(stats);
-            shadowText(draw, ImVec2(hi.x - size.x - 6, hi.y - size.y - 6),
+            shadowText(draw, ImVec2(hi.x - size.x - 6.0f * ui, hi.y - size.y - 6.0f * ui),
                        IM_COL32(200, 230, 200, 255), stats);
         }
     }

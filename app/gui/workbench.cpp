@@ -1,6 +1,6 @@
 // The workbench main loop (issue 6): GLFW + GL 3.3 core + ImGui 1.86, the fixed four-up layout,
-// shortcuts, drops, background loading, exports (view PNG + sidecar, turntable), A/B, settings
-// file, script runner. One script step per frame; a screenshot waits 2 frames. METHOD: none.
+// high-DPI scaling, shortcuts, drops, background loading (volumes, label volumes), exports, A/B,
+// settings file, script runner. One script step per frame; a screenshot waits 2 frames.
 #include "app/workbench.h"
 
 #include <backends/imgui_impl_glfw.h>
@@ -10,12 +10,15 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <future>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -27,6 +30,7 @@
 #include "app/core/session.h"
 #include "app/core/settings_keys.h"
 #include "app/core/settings_store.h"
+#include "app/core/ui_scale.h"
 #include "app/core/undo_history.h"
 #include "app/core/window_presets.h"
 #include "app/gui/gl.h"
@@ -48,7 +52,7 @@ namespace {
 
 // One A/B comparison, rendered off the UI thread through `focal compare`'s code.
 struct AbResult {
-    io::Preset a;
+    io::Preset a;  // both record (and render with) the labels of the time they were started
     io::Preset b;
     std::vector<std::uint8_t> rgbaA, rgbaB, rgbaDiff;
     int width = 0;
@@ -64,6 +68,9 @@ struct Workbench {
     GLFWwindow* window = nullptr;
     AppState state;
     LoadTask loader;
+    LoadTask labelLoader;       // label volumes for the current volume (Data panel, sessions)
+    VolumePtr labelsForVolume;  // the volume the running label load is for; null: none pending
+    std::optional<LabelFileRequest> labelCheck;  // the session the running label load is for
     DataPanelState dataUi;
     UndoHistory<EditableState> undo;
     std::array<SliceTexture, 3> sliceTextures;
@@ -77,6 +84,7 @@ struct Workbench {
     std::unique_ptr<RenderService> renderer;
     GlTexture viewTexture{true};
     const Volume* requestedVolume = nullptr;
+    const Volume* requestedLabels = nullptr;
     std::uint64_t requestedSceneVersion = ~std::uint64_t(0);
     OrbitPose requestedPose;
     int requestedW = 0;
@@ -142,8 +150,9 @@ struct Workbench {
     bool persist = false;
     std::filesystem::path settingsPath;
     io::UserSettings settings;
-    bool rescaleStyle = false;
-    double waitForStartS = 0.0;  // `wait-for FILE`: when the wait began
+    UiScale scale;                       // the style and fonts now applied (ui_scale.h)
+    std::optional<float> scaleOverride;  // --ui-scale, else FOCAL_UI_SCALE
+    double waitForStartS = 0.0;          // `wait-for FILE`: when the wait began
 };
 
 void addMessage(Workbench& wb, const std::string& message) {
@@ -161,11 +170,76 @@ void fail(Workbench& wb, int code, const std::string& message) {
 
 void startLoad(Workbench& wb, const std::string& path, io::LoadOptions options) {
     addMessage(wb.state, "loading " + displayName(path));
-    wb.loader.start(path, [options](const std::string& p, const ProgressCallback& progress) {
-        io::LoadOptions o = options;
-        o.progress = progress;
-        return io::loadVolume(p, o);
-    });
+    wb.loader.start(
+        path,
+        [options](const std::string& p, const ProgressCallback& progress) {
+            io::LoadOptions o = options;
+            o.progress = progress;
+            return io::loadVolume(p, o);
+        },
+        builtInLabels);
+}
+
+// A label volume for the current volume; the result is applied by pollLabelLoad.
+bool startLabelLoad(Workbench& wb, const std::string& path) {
+    wb.labelCheck.reset();
+    if (!wb.state.hasVolume()) {
+        wb.state.lastError = path + ": load a volume before its label volume";
+        return false;
+    }
+    addMessage(wb.state, "loading labels " + displayName(path));
+    wb.labelsForVolume = wb.state.data.volume;
+    wb.labelLoader.start(path, labelVolumeLoader(wb.labelsForVolume));
+    return true;
+}
+
+// The label file a loaded session records (state.labelRequest, set by applySessionLabels).
+void startSessionLabelLoad(Workbench& wb) {
+    LabelFileRequest request = std::move(*wb.state.labelRequest);
+    wb.state.labelRequest.reset();
+    if (startLabelLoad(wb, request.path)) {
+        wb.labelCheck = std::move(request);
+    }
+}
+
+// A label load asked for or still to be installed (scripts wait for it: the next step sees it).
+bool labelLoadPending(const Workbench& wb) {
+    return wb.labelsForVolume != nullptr || wb.state.labelRequest.has_value();
+}
+
+void pollLabelLoad(Workbench& wb) {
+    std::optional<LoadResult> result = wb.labelLoader.poll();
+    if (!result) {
+        return;
+    }
+    const std::string error =
+        applyLabelLoad(wb.state, std::move(*result), wb.labelsForVolume.get());
+    wb.labelsForVolume.reset();
+    const std::optional<LabelFileRequest> check = std::move(wb.labelCheck);
+    wb.labelCheck.reset();
+    if (!error.empty()) {
+        addMessage(wb.state, error);
+        if (check) {  // a session's labels: said on stderr too (scripts, terminals)
+            std::fprintf(stderr, "focal: warning: %s: %s\n", check->sessionPath.c_str(),
+                         error.c_str());
+        }
+        return;
+    }
+    const LoadedLabels& labels = wb.state.data.labels;
+    addMessage(wb.state, "labels " + labels.name + ": " + std::to_string(labels.present.size()) +
+                             " label values");
+    if (check && check->expectedHash != 0 && labels.volume->contentHash() != check->expectedHash) {
+        // As `focal render` warns: the labels load, the view is not the session's.
+        const std::string warning =
+            check->sessionPath +
+            ": session.label_volume.content_hash: the session was saved "
+            "with label hash " +
+            io::hashToHex(check->expectedHash) + " (expected), but " + check->path + " has hash " +
+            io::hashToHex(labels.volume->contentHash()) +
+            " (actual); the view will differ from the one the session was saved with";
+        addMessage(wb.state, warning);
+        std::fprintf(stderr, "focal: warning: %s\n", warning.c_str());
+    }
 }
 
 void pollLoad(Workbench& wb) {
@@ -202,7 +276,7 @@ void pollLoad(Workbench& wb) {
 // [SECTION] script steps
 
 void runScriptStep(Workbench& wb) {
-    if (wb.waitingForLoad || wb.loader.running() || !wb.startupLoadDone) {
+    if (wb.waitingForLoad || wb.loader.running() || !wb.startupLoadDone || labelLoadPending(wb)) {
         return;
     }
     if (wb.waitFrames > 0) {
@@ -265,7 +339,11 @@ void runScriptStep(Workbench& wb) {
                 fail(wb, 1, where + "the 3D view is not shown (presentation of slices only?)");
                 break;
             }
-            moveFocalOnScreen(st, step.a, step.b, wb.viewportReport.panel.h);
+            {
+                // Script motions are framebuffer pixels of the 3D view; the view works in points.
+                const dvec2 d = pointsFromPixels(wb.scale, dvec2(step.a, step.b));
+                moveFocalOnScreen(st, d.x, d.y, wb.viewportReport.panel.h);
+            }
             wb.editedThisFrame = true;
             wb.latencyArmed = true;
             wb.latencyT0 = glfwGetTime();
@@ -344,7 +422,7 @@ void runScriptStep(Workbench& wb) {
 bool scriptFinished(const Workbench& wb) {
     return wb.nextStep >= wb.script.size() && !wb.waitingForLoad && wb.pendingShot.empty() &&
            wb.pendingExport.empty() && wb.turntableFrames == 0 && !wb.abScriptWaiting &&
-           wb.waitFrames == 0 && !wb.loader.running();
+           wb.waitFrames == 0 && !wb.loader.running() && !labelLoadPending(wb);
 }
 
 // [SECTION] 3D rendering
@@ -362,14 +440,21 @@ void updateRender(Workbench& wb) {
     if (!st.hasVolume() || !wb.viewportReport.drawn) {
         return;
     }
-    const int w = int(wb.viewportReport.panel.w);
-    const int h = int(wb.viewportReport.panel.h);
+    // The image is rendered at the view's framebuffer pixel size (sharp on high-DPI screens);
+    // overlays and the mouse work in points over the same rectangle.
+    const ivec2 px =
+        pixelSizeOf(wb.scale, dvec2(wb.viewportReport.panel.w, wb.viewportReport.panel.h));
+    const int w = px.x;
+    const int h = px.y;
     st.ui.viewportWidthPx = w;
     st.ui.viewportHeightPx = h;
-    if (st.data.volume.get() != wb.requestedVolume || st.sceneVersion != wb.requestedSceneVersion ||
-        !(st.orbit.pose() == wb.requestedPose) || w != wb.requestedW || h != wb.requestedH) {
+    if (st.data.volume.get() != wb.requestedVolume ||
+        st.data.labels.volume.get() != wb.requestedLabels ||
+        st.sceneVersion != wb.requestedSceneVersion || !(st.orbit.pose() == wb.requestedPose) ||
+        w != wb.requestedW || h != wb.requestedH) {
         RenderRequest r;
         r.volume = st.data.volume;
+        r.labels = st.data.labels.volume;
         r.scene = st.edit.scene;
         r.camera = st.orbit.pose().toCamera();
         r.width = w;
@@ -383,6 +468,7 @@ void updateRender(Workbench& wb) {
             wb.latencyFirstMs = -1.0;
         }
         wb.requestedVolume = st.data.volume.get();
+        wb.requestedLabels = st.data.labels.volume.get();
         wb.requestedSceneVersion = st.sceneVersion;
         wb.requestedPose = st.orbit.pose();
         wb.requestedW = w;
@@ -437,6 +523,7 @@ std::string writeViewExport(Workbench& wb, const std::filesystem::path& png) {
             std::filesystem::create_directories(png.parent_path());
         }
         io::writePng(png, io::Rgba8Image{wb.fullW, wb.fullH, wb.fullRgba});
+        // The sidecar records the label volume too (sessionPreset: sessionLabels).
         io::savePreset(sidecarPath(png),
                        sessionPreset(wb.state, wb.fullW, wb.fullH, kViewBackground));
     } catch (const std::exception& e) {
@@ -502,8 +589,9 @@ void startAb(Workbench& wb) {
     a.name = "A";
     b.name = "B: " + wb.abUi.bName;
     const VolumePtr volume = st.data.volume;
+    const VolumePtr labels = st.data.labels.volume;
     const float gain = wb.abUi.gain;
-    wb.abJob = std::async(std::launch::async, [a, b, volume, gain, w, h]() {
+    wb.abJob = std::async(std::launch::async, [a, b, volume, labels, gain, w, h]() {
         lowerThreadPriority();
         AbResult r;
         r.a = a;
@@ -511,8 +599,8 @@ void startAb(Workbench& wb) {
         r.width = w;
         r.height = h;
         try {
-            const cli::RenderedPreset ra = cli::renderPresetImage(a, volume, nullptr, w, h);
-            const cli::RenderedPreset rb = cli::renderPresetImage(b, volume, nullptr, w, h);
+            const cli::RenderedPreset ra = cli::renderPresetImage(a, volume, labels.get(), w, h);
+            const cli::RenderedPreset rb = cli::renderPresetImage(b, volume, labels.get(), w, h);
             const cli::Comparison c = cli::compareRenders(ra.image, rb.image, gain);
             r.metrics = c.metrics;
             r.rgbaA = ra.image.toRgba8(a.image.background);
@@ -572,7 +660,8 @@ void drawAbWindow(Workbench& wb) {
     if (!ui.open) {
         return;
     }
-    ImGui::SetNextWindowSize(ImVec2(900, 360), ImGuiCond_FirstUseEver);
+    ImGui::SetNextWindowSize(ImVec2(900.0f * wb.state.ui.uiScale, 360.0f * wb.state.ui.uiScale),
+                             ImGuiCond_FirstUseEver);
     if (ImGui::Begin("A/B comparison", &ui.open)) {
         const AbResult& r = wb.ab;
         if (wb.abJob.valid()) {
@@ -818,11 +907,16 @@ void drawControls(Workbench& wb, const ScreenRect& r) {
     ImGui::SetNextWindowPos(ImVec2(float(r.x), float(r.y)));
     ImGui::SetNextWindowSize(ImVec2(float(r.w), float(r.h)));
     if (ImGui::Begin("Controls", nullptr, kFixed | ImGuiWindowFlags_NoTitleBar)) {
+        // The panel's own rectangle: the high-DPI gui test compares it across UI scales.
+        st.ui.widgetRects.push_back({"panel:controls", {r.x, r.y, r.w, r.h}});
         if (header(wb, "Data", true)) {
             bool cancel = false;
-            drawDataPanel(st, wb.loader, wb.dataUi, cancel);
+            drawDataPanel(st, wb.loader, wb.labelLoader, wb.dataUi, cancel);
             if (cancel) {
                 wb.loader.cancel();
+            }
+            if (wb.dataUi.cancelLabels) {
+                wb.labelLoader.cancel();
             }
         }
         if (header(wb, "Slices and cursor", true)) {
@@ -874,19 +968,20 @@ void drawSliceWindow(Workbench& wb, SliceView view, const char* title, const Scr
 void drawStatusBar(Workbench& wb, const ScreenRect& r) {
     ImGui::SetNextWindowPos(ImVec2(float(r.x), float(r.y)));
     ImGui::SetNextWindowSize(ImVec2(float(r.w), float(r.h)));
-    ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding, ImVec2(6, 2));
+    ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding,
+                        ImVec2(6.0f * wb.state.ui.uiScale, 2.0f * wb.state.ui.uiScale));
     if (ImGui::Begin("##status", nullptr,
                      kFixed | ImGuiWindowFlags_NoTitleBar | ImGuiWindowFlags_NoScrollbar)) {
         const ImGuiIO& io = ImGui::GetIO();
         ImGui::Text("%5.1f ms/frame (%3.0f FPS)", 1000.0 / double(io.Framerate),
                     double(io.Framerate));
         if (wb.state.ui.showStats && wb.state.hasVolume()) {
-            ImGui::SameLine(220);
+            ImGui::SameLine(220.0f * wb.state.ui.uiScale);
             const dvec3 c = wb.state.edit.cursorWorldMm;
             ImGui::Text("cursor %.1f, %.1f, %.1f mm (LPS)", c.x, c.y, c.z);
         }
         if (!wb.state.messages.empty()) {
-            ImGui::SameLine(520);
+            ImGui::SameLine(520.0f * wb.state.ui.uiScale);
             ImGui::TextDisabled("%s", wb.state.messages.back().c_str());
         }
     }
@@ -909,9 +1004,11 @@ void drawFrame(Workbench& wb) {
         return;
     }
     drawMenuBar(wb);
+    // Every size is in points times the UI scale, so the whole layout grows with it.
+    const double ui = double(st.ui.uiScale);
     const double top = double(ImGui::GetFrameHeight());
-    const double statusH = double(ImGui::GetFrameHeight()) + 4.0;
-    const double leftW = std::min(360.0 * double(io.FontGlobalScale), 0.4 * W);
+    const double statusH = double(ImGui::GetFrameHeight()) + 4.0 * ui;
+    const double leftW = std::min(360.0 * ui, 0.4 * W);
     const double viewH = H - top - statusH;
     drawControls(wb, ScreenRect{0, top, leftW, viewH});
     // Four-up like 3D Slicer: axial | 3D on top, coronal | sagittal below.
@@ -933,7 +1030,10 @@ void drawFrame(Workbench& wb) {
     }
 }
 
-void applyStyle(float scale) {
+// Style sizes x scale.ui; the font is rasterised at its framebuffer pixel size (13 px x UI scale x
+// pixels per point, so it stays sharp) and shown at 1 / pixels-per-point (ImGui lays out in
+// points). `backendReady`: the GL backend exists and must re-upload the font atlas.
+void applyStyle(const UiScale& scale, bool backendReady) {
     ImGui::GetStyle() = ImGuiStyle();  // ScaleAllSizes multiplies: start from the unscaled sizes
     ImGui::StyleColorsDark();
     ImGuiStyle& style = ImGui::GetStyle();
@@ -945,8 +1045,40 @@ void applyStyle(float scale) {
     style.Colors[ImGuiCol_TitleBg] = ImVec4(0.16f, 0.18f, 0.22f, 1.0f);
     style.Colors[ImGuiCol_TitleBgActive] = ImVec4(0.20f, 0.26f, 0.36f, 1.0f);
     style.Colors[ImGuiCol_Header] = ImVec4(0.20f, 0.26f, 0.36f, 1.0f);
-    style.ScaleAllSizes(scale);
-    ImGui::GetIO().FontGlobalScale = scale;
+    style.ScaleAllSizes(scale.ui);
+    ImGuiIO& io = ImGui::GetIO();
+    const float perPoint = float(std::max(scale.pixelsPerPoint.x, scale.pixelsPerPoint.y));
+    ImFontConfig font;
+    font.SizePixels = std::round(13.0f * scale.ui * perPoint);  // ProggyClean's design size: 13
+    io.Fonts->Clear();
+    io.Fonts->AddFontDefault(&font);
+    io.FontGlobalScale = 1.0f / perPoint;
+    if (backendReady) {
+        ImGui_ImplOpenGL3_DestroyFontsTexture();
+        ImGui_ImplOpenGL3_CreateFontsTexture();
+    }
+}
+
+// The scale for the window as it is now (monitor content scale, framebuffer / window, override).
+UiScale currentUiScale(const Workbench& wb) {
+    int winW = 0, winH = 0, fbW = 0, fbH = 0;
+    float sx = 1.0f, sy = 1.0f;
+    glfwGetWindowSize(wb.window, &winW, &winH);
+    glfwGetFramebufferSize(wb.window, &fbW, &fbH);
+    glfwGetWindowContentScale(wb.window, &sx, &sy);
+    return computeUiScale(ivec2(winW, winH), ivec2(fbW, fbH), sx, wb.scaleOverride.value_or(0.0f));
+}
+
+// Re-applies style and fonts when the scale changed (a monitor with another content scale, or
+// the window moved between framebuffer scales); called between frames.
+void updateUiScale(Workbench& wb, bool backendReady) {
+    const UiScale now = currentUiScale(wb);
+    if (backendReady && now.ui == wb.scale.ui && now.pixelsPerPoint == wb.scale.pixelsPerPoint) {
+        return;
+    }
+    wb.scale = now;
+    wb.state.ui.uiScale = now.ui;
+    applyStyle(now, backendReady);
 }
 
 }  // namespace
@@ -1014,17 +1146,33 @@ int runWorkbench(const WorkbenchOptions& options) {
             self->drops.emplace_back(paths[i]);
         }
     });
-    // High DPI: a monitor change re-scales the style and fonts (GLFW content scale).
-    glfwSetWindowContentScaleCallback(wb->window, [](GLFWwindow* w, float, float) {
-        static_cast<Workbench*>(glfwGetWindowUserPointer(w))->rescaleStyle = true;
-    });
-
     IMGUI_CHECKVERSION();
     ImGui::CreateContext();
     ImGui::GetIO().IniFilename = nullptr;  // the layout is fixed; nothing to remember in cwd
-    float xscale = 1.0f, yscale = 1.0f;
-    glfwGetWindowContentScale(wb->window, &xscale, &yscale);
-    applyStyle(std::max(1.0f, xscale));
+    // High DPI (ui_scale.h): style and fonts follow the content scale (or --ui-scale, else
+    // FOCAL_UI_SCALE); where points are pixels (X11) the window grows with the scale, as
+    // GLFW_SCALE_TO_MONITOR would. The flag is the more explicit request, so it wins.
+    if (options.uiScale > 0.0f) {
+        wb->scaleOverride = options.uiScale;
+    } else {
+        std::string error;
+        wb->scaleOverride = parseUiScaleOverride(std::getenv("FOCAL_UI_SCALE"), error);
+        if (!error.empty()) {
+            std::fprintf(stderr, "focal: warning: %s\n", error.c_str());
+        }
+    }
+    updateUiScale(*wb, false);
+    if (wb->scale.pointsArePixels() && wb->scale.ui != 1.0f) {
+        int areaX = 0, areaY = 0, areaW = 0, areaH = 0;
+        if (GLFWmonitor* monitor = glfwGetPrimaryMonitor()) {
+            glfwGetMonitorWorkarea(monitor, &areaX, &areaY, &areaW, &areaH);
+        }
+        const ivec2 area(areaW, areaH);
+        const ivec2 size = scaledWindowSize(ivec2(windowW, windowH), wb->scale, area);
+        const ivec2 minimum = scaledWindowSize(ivec2(640, 400), wb->scale, area);
+        glfwSetWindowSizeLimits(wb->window, minimum.x, minimum.y, GLFW_DONT_CARE, GLFW_DONT_CARE);
+        glfwSetWindowSize(wb->window, size.x, size.y);
+    }
     ImGui_ImplGlfw_InitForOpenGL(wb->window, true);
     ImGui_ImplOpenGL3_Init("#version 330");
 
@@ -1058,19 +1206,27 @@ int runWorkbench(const WorkbenchOptions& options) {
             }
             w.drops.clear();
             pollLoad(w);
+            pollLabelLoad(w);
             if (w.dataUi.loadRequested) {
                 w.dataUi.loadRequested = false;
                 startLoad(w, w.dataUi.requestPath, w.dataUi.requestOptions);
             }
+            if (w.dataUi.labelLoadRequested) {
+                w.dataUi.labelLoadRequested = false;
+                startLabelLoad(w, w.dataUi.labelRequestPath);
+            }
+            if (w.state.labelRequest) {  // a loaded session records a label file
+                startSessionLabelLoad(w);
+            }
+            if (w.dataUi.clearLabelsRequested) {
+                w.dataUi.clearLabelsRequested = false;
+                clearLabels(w.state);
+                addMessage(w.state, "labels cleared");
+            }
             runScriptStep(w);
             updateRender(w);
             processExports(w);
-            if (w.rescaleStyle) {
-                w.rescaleStyle = false;
-                float sx = 1.0f, sy = 1.0f;
-                glfwGetWindowContentScale(w.window, &sx, &sy);
-                applyStyle(std::max(1.0f, sx));
-            }
+            updateUiScale(w, true);
             if (!w.pendingShot.empty() && renderSettled(w) && --w.shotCountdown <= 0) {
                 w.captureThisFrame = w.pendingShot;
                 w.pendingShot.clear();
@@ -1133,8 +1289,14 @@ int runWorkbench(const WorkbenchOptions& options) {
             }
         }
         w.loader.cancel();
+        w.labelLoader.cancel();
         if (w.persist) {
-            glfwGetWindowSize(w.window, &w.settings.windowWidth, &w.settings.windowHeight);
+            int winW = 0, winH = 0;
+            glfwGetWindowSize(w.window, &winW, &winH);
+            // The size at UI scale 1, so that the next start does not grow the window again.
+            const ivec2 logical = logicalWindowSize(ivec2(winW, winH), w.scale);
+            w.settings.windowWidth = logical.x;
+            w.settings.windowHeight = logical.y;
             w.settings.recentFiles = w.state.recentFiles;
             for (const auto& [name, open] : w.panelsOpen) {
                 w.settings.panelsOpen[name] = open;

@@ -225,6 +225,9 @@ void sampleRunScalar(const ChunkRay& r, std::int64_t k0, int count, float valueL
 // Below this many live lanes the gathers (slow on CPUs with the gather-data-sampling microcode
 // fix) cost more than the scalar twin lane by lane, which gives the same bits.
 constexpr int kMinGatherLanes = 4;
+// Packed vectors (what is left of a run): gathering even one lane beat the scalar twin there
+// (dmip on the liver CT 7-12 % faster, boundary unchanged).
+constexpr int kMinPackedGatherLanes = 1;
 
 #ifdef FOCAL_HAVE_AVX512_PATH
 
@@ -708,6 +711,15 @@ __attribute__((target("avx512f"))) void sampleRunAvx512(const ChunkRay& r, std::
                 values(px, py, pz, cell, live);
             }
         }
+    } else if (count <= kChunkCells) {
+        // One chunk (a brick-by-brick walk's run): B on the lanes that pass, no packing pass.
+        __m512 px, py, pz;
+        positionLanes(r, k0, px, py, pz);
+        const __mmask16 live = liveLanes(count);
+        const auto lanes = static_cast<__mmask16>(live & nearestMaskLanes(r, px, py, pz, live));
+        if (lanes != 0) {
+            values(px, py, pz, iota, lanes);
+        }
     } else {
         // A: positions and the hard mask; the cells that pass are packed, then B on them.
         alignas(64) float ax[kRunCells + kChunkCells];
@@ -729,7 +741,7 @@ __attribute__((target("avx512f"))) void sampleRunAvx512(const ChunkRay& r, std::
         }
         for (int s = 0; s < nA; s += kChunkCells) {
             const int m = std::min(kChunkCells, nA - s);
-            if (m < kMinGatherLanes) {
+            if (m < kMinPackedGatherLanes) {
                 valuesScalar(ax + s, ay + s, az + s, cellA + s,
                              (1u << static_cast<unsigned>(m)) - 1u);
             } else {
@@ -748,7 +760,7 @@ __attribute__((target("avx512f"))) void sampleRunAvx512(const ChunkRay& r, std::
     }
     for (int s = 0; s < nB; s += kChunkCells) {
         const int m = std::min(kChunkCells, nB - s);
-        if (m < kMinGatherLanes) {
+        if (m < kMinPackedGatherLanes) {
             for (int i = s; i < s + m; ++i) {
                 classifyScalar(r, *classify, i, out);
             }

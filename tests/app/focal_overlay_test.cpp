@@ -92,7 +92,8 @@ TEST(FocalOverlay, PlaceAtCursorCentresTheShape) {
     installVolume(s, {synthetic::makeConstant(synthetic::centredGeometry(ivec3(20, 20, 10)), 1.0f),
                       {},
                       "c",
-                      "c"});
+                      "c",
+                      {}});
     setCursor(s, dvec3(3.0, -4.0, 2.0));
     placeFocalAtCursor(s);
     EXPECT_LT(glm::length(s.edit.scene.focal.pose().centreMm - dvec3(3.0, -4.0, 2.0)), 1e-12);

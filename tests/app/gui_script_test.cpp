@@ -1,6 +1,6 @@
 // Scripted run of the real workbench window under xvfb-run (issue 6 tests, label gui): runs
 // `focal --script`, then checks pixels of its screenshots: the cross cursor where the click put it,
-// the phantom visible in the slice, the window/level preset changing the grey levels.
+// the window/level preset changing the grey levels, focal drags, high-DPI scale 2 (FOCAL_UI_SCALE).
 #include <gtest/gtest.h>
 #include <stb_image.h>
 
@@ -24,8 +24,9 @@ struct ViewLayout {
     double cursorX = 0, cursorY = 0;
 };
 
-// "view NAME slice K panel x y w h image x y w h cursor x y" lines, and "focal-bounds x y w h"
-// (stored as the view "focal-bounds", its rect in .panel).
+// "view NAME slice K panel x y w h image x y w h cursor x y" lines, "focal-bounds x y w h"
+// (stored as the view "focal-bounds", its rect in .panel) and "widget NAME x y w h" (stored as
+// "widget NAME", its rect in .panel).
 std::map<std::string, ViewLayout> readLayout(const std::string& path) {
     std::map<std::string, ViewLayout> views;
     std::ifstream in(path);
@@ -38,6 +39,11 @@ std::map<std::string, ViewLayout> readLayout(const std::string& path) {
         if (word == "focal-bounds") {
             words >> v.panel.x >> v.panel.y >> v.panel.w >> v.panel.h;
             views[word] = v;
+            continue;
+        }
+        if (word == "widget") {
+            words >> name >> v.panel.x >> v.panel.y >> v.panel.w >> v.panel.h;
+            views["widget " + name] = v;
             continue;
         }
         words >> name >> tag >> v.slice >> tag >> v.panel.x >> v.panel.y >> v.panel.w >>
@@ -264,6 +270,72 @@ TEST(GuiScript, FocalDragMovesTheFootprintAndContextOffLightsOnlyIt) {
     // A 40-pixel drag moves the lit footprint's centroid by 40 +- 2 px.
     EXPECT_NEAR(fb.cx - fa.cx, 40.0, 2.0);
     EXPECT_NEAR(fb.cy - fa.cy, 0.0, 2.0);
+}
+
+// The same script at UI scale 1 (1280 x 800) and, through FOCAL_UI_SCALE=2, at scale 2 on a
+// 2560 x 1600 screen: the window, the panels and the widgets are twice as large, the 3D view
+// renders at its doubled pixel size, and a 40-pixel focal drag still moves the footprint 40 px.
+TEST(GuiScript, UiScaleTwoDoublesTheLayoutAndAFocalDragStillFollows) {
+    focal::test::TempDir dir;
+    const std::string script = (dir / "dpi.focal").string();
+    auto run = [&](const std::string& env, const std::string& screen, const std::string& tag,
+                   bool drag) {
+        std::ofstream(script) << "load phantom:64x64x16\n"
+                                 "set ui.overlays off\n"
+                                 "set focal.size_mm 50\n"
+                                 "set focal.tf soft-tissue\n"
+                                 "context-off\n"
+                                 "screenshot "
+                              << (dir / (tag + "a.png")).string() << "\n"
+                              << (drag ? "move-focal 40 0\nscreenshot " +
+                                             (dir / (tag + "b.png")).string() + "\n"
+                                       : std::string());
+        const std::string logPath = (dir / (tag + "log.txt")).string();
+        const std::string command = env + " xvfb-run -a -s \"-screen 0 " + screen + "x24\" " +
+                                    FOCAL_BINARY + " phantom:16x16x4 --script " + script + " > " +
+                                    logPath + " 2>&1";
+        const int rc = std::system(command.c_str());
+        std::ifstream logFile(logPath);
+        std::stringstream log;
+        log << logFile.rdbuf();
+        EXPECT_EQ(rc, 0) << log.str();
+        return rc == 0;
+    };
+    ASSERT_TRUE(run("", "1280x800", "s1", false));
+    ASSERT_TRUE(run("FOCAL_UI_SCALE=2", "2560x1600", "s2", true));
+    const auto l1 = readLayout((dir / "s1a.png.layout.txt").string());
+    const auto l2 = readLayout((dir / "s2a.png.layout.txt").string());
+    const auto l2b = readLayout((dir / "s2b.png.layout.txt").string());
+    const Png one = readPng((dir / "s1a.png").string());
+    const Png two = readPng((dir / "s2a.png").string());
+    const Png moved = readPng((dir / "s2b.png").string());
+    ASSERT_EQ(one.w, 1280);
+    ASSERT_EQ(two.w, 2560);  // the window grew with the scale (points are pixels on X11)
+    ASSERT_EQ(two.h, 1600);
+    for (const char* name :
+         {"widget panel:controls", "widget header:Data", "widget load-button", "3d"}) {
+        ASSERT_EQ(l1.count(name), 1u) << name;
+        ASSERT_EQ(l2.count(name), 1u) << name;
+        const Rect& a = l1.at(name).panel;
+        const Rect& b = l2.at(name).panel;
+        // Fonts are rasterised at 26 px instead of 13: text widths double within a few pixels.
+        EXPECT_NEAR(b.w / a.w, 2.0, 0.1) << name << ": " << a.w << " -> " << b.w;
+        EXPECT_NEAR(b.h / a.h, 2.0, 0.1) << name << ": " << a.h << " -> " << b.h;
+    }
+    EXPECT_NEAR(l2.at("widget panel:controls").panel.w, 720.0, 1.0);
+    // The 3D view renders at its pixel size: the same scene lights 4 x the pixels.
+    const Rect v1 = l1.at("3d").panel;
+    const Rect v2 = l2.at("3d").panel;
+    const Footprint f1 = footprint(one, v1, l1.at("focal-bounds").panel);
+    const Footprint f2 = footprint(two, v2, l2.at("focal-bounds").panel);
+    const Footprint f2b = footprint(moved, v2, l2b.at("focal-bounds").panel);
+    ASSERT_GT(f1.count, 200);
+    EXPECT_NEAR(double(f2.count) / double(f1.count), 4.0, 0.4);
+    EXPECT_EQ(f2.outside, 0);
+    EXPECT_EQ(f2b.outside, 0);
+    // A 40-pixel drag at scale 2 still moves the lit footprint's centroid by 40 +- 2 px.
+    EXPECT_NEAR(f2b.cx - f2.cx, 40.0, 2.0);
+    EXPECT_NEAR(f2b.cy - f2.cy, 0.0, 2.0);
 }
 
 TEST(GuiScript, AFailedLoadIsReportedAndScriptErrorsNameTheLine) {

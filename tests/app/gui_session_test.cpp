@@ -1,11 +1,13 @@
 // Real workbench window under xvfb-run (label gui, issue 6): exported view + session sidecar equal
-// `focal render` bit for bit; A/B metrics equal `focal compare`; turntable; real input via xdotool
-// (orbit drag, context-off checkbox click, Shift+drag of the focal region) checked in screenshots.
+// `focal render` bit for bit, label objects and a loaded session's label file included (another
+// volume's sidecar warns); A/B metrics equal `focal compare`; turntable; --ui-scale; xdotool input.
 #include <gtest/gtest.h>
 #include <stb_image.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -13,6 +15,7 @@
 #include <vector>
 
 #include "io/preset_io.h"
+#include "io/volume_loader.h"
 #include "tests/test_util.h"
 
 namespace {
@@ -197,6 +200,225 @@ TEST(GuiSession, ExportedSidecarRendersTheSameImageBitForBit) {
     ASSERT_EQ(t2.w, t0.w);
     EXPECT_NE(t0.rgb, t1.rgb);
     EXPECT_NE(t1.rgb, t2.rgb);
+}
+
+// The built binary: `focal render` of a sidecar saved on another volume prints one warning naming
+// the sidecar, the expected and the actual hash, and still renders (exit 0). No window needed.
+TEST(RenderCli, SidecarOfAnotherVolumeWarnsWithBothHashesAndRenders) {
+    focal::test::TempDir dir;
+    const std::string d = dir.path().string();
+    focal::io::Preset p;
+    p.image.width = 8;
+    p.image.height = 8;
+    focal::io::SessionInfo info;
+    info.program = "focal test";
+    const auto saved = focal::io::loadVolume("phantom:16x16x4");
+    info.volumeHash = saved->contentHash();
+    info.volumeDims = {16, 16, 4};
+    info.volumeSpacingMm = saved->spacingMm();
+    p.session = info;
+    const std::string sidecar = d + "/shot.session.json";
+    focal::io::savePreset(sidecar, p);
+    const std::string expected = focal::io::hashToHex(info.volumeHash);
+    const std::string actual =
+        focal::io::hashToHex(focal::io::loadVolume("phantom:16x16x6")->contentHash());
+    ASSERT_NE(expected, actual);
+    const std::string render = std::string(FOCAL_BINARY) + " render phantom:16x16x6 --preset " +
+                               sidecar + " --out " + d + "/x.png --stats " + d + "/s.json";
+    ASSERT_EQ(run(render + " 2> " + d + "/err.txt"), 0) << readText(d + "/err.txt");
+    const std::string err = readText(d + "/err.txt");
+    const auto at = err.find("focal: warning: " + sidecar + ": ");
+    ASSERT_NE(at, std::string::npos) << err;
+    const std::string line = err.substr(at, err.find('\n', at) - at);
+    EXPECT_NE(line.find(expected), std::string::npos) << line;
+    EXPECT_NE(line.find(actual), std::string::npos) << line;
+    EXPECT_LT(line.find(expected), line.find(actual)) << line;  // expected first, then actual
+    EXPECT_GT(readPng(d + "/x.png").w, 0);
+    // The volume the sidecar was saved on: no warning.
+    const std::string same = std::string(FOCAL_BINARY) + " render phantom:16x16x4 --preset " +
+                             sidecar + " --out " + d + "/y.png --stats " + d + "/s.json";
+    ASSERT_EQ(run(same + " 2> " + d + "/err2.txt"), 0);
+    EXPECT_EQ(readText(d + "/err2.txt").find("volume_hash"), std::string::npos);
+}
+
+// A view with a label object: the phantom comes with its labels, a preset loaded by the script
+// puts a green liver label object into the focal TF (no script step adds one); the export's sidecar
+// names the phantom's labels, so `focal render` makes the same image without --labels.
+TEST(GuiSession, ALabelObjectViewRendersTheSameImageFromItsSidecar) {
+    focal::test::TempDir dir;
+    const std::string d = dir.path().string();
+    focal::io::Preset preset;
+    preset.settings.context.mode = focal::ContextMode::Off;  // only the focal region: its TF
+    preset.settings.focal.enabled = true;
+    focal::Pose pose;  // at the volume centre (presets are relative to it), over the whole volume
+    pose.sizeMm = focal::dvec3(400.0);
+    preset.focalShape = focal::FocalShape(pose, focal::Sphere{});
+    preset.focalTf = focal::tfPresetContrastVessels();
+    focal::TfObject liver;
+    liver.name = "liver";
+    liver.kind = focal::TfObjectKind::Label;
+    liver.label = 2;  // synthetic::PhantomLabel::Liver
+    liver.colour = focal::vec3(0.1f, 0.9f, 0.2f);
+    liver.opacity = 1.0f;
+    liver.enabled = true;
+    preset.focalTf.objects.push_back(liver);
+    focal::io::savePreset(dir / "liver.json", preset);
+    std::ofstream(dir / "s.focal") << "load phantom:48x48x12\n"
+                                      "load-preset liver.json\n"
+                                      "set camera.yaw 30\n"
+                                      "export view.png\n"
+                                      "set ui.overlays off\n"
+                                      "screenshot shot.png\n";
+    const int rc = run(std::string("cd ") + d + " && xvfb-run -a -s \"-screen 0 1280x800x24\" " +
+                       FOCAL_BINARY + " phantom:16x16x4 --script s.focal > log.txt 2>&1");
+    ASSERT_EQ(rc, 0) << readText(d + "/log.txt");
+    const Png a = readPng(d + "/view.png");
+    ASSERT_GT(a.w, 100);
+    long green = 0;  // the label object is in the picture: the test means something
+    for (std::size_t i = 0; i + 2 < a.rgb.size(); i += 3) {
+        green += a.rgb[i + 1] > a.rgb[i] + 60 && a.rgb[i + 1] > a.rgb[i + 2] + 60 ? 1 : 0;
+    }
+    EXPECT_GT(green, long(a.w) * long(a.h) / 50);
+    for (const char* sidecar : {"view.session.json", "shot.session.json"}) {
+        const focal::io::Preset p = focal::io::loadPreset(d + "/" + sidecar).preset;
+        ASSERT_TRUE(p.session && p.session->labels) << sidecar << ":\n"
+                                                    << readText(d + "/" + sidecar);
+        EXPECT_EQ(p.session->labels->source, focal::io::SessionLabels::Source::Phantom) << sidecar;
+    }
+    const std::string render = std::string(FOCAL_BINARY) + " render phantom:48x48x12 --preset " +
+                               d + "/view.session.json --out " + d + "/again.png --stats " + d +
+                               "/stats.json 2> " + d + "/err.txt";
+    ASSERT_EQ(run(render), 0) << readText(d + "/err.txt");
+    EXPECT_EQ(readText(d + "/err.txt").find("warning"), std::string::npos)
+        << readText(d + "/err.txt");
+    const Png b = readPng(d + "/again.png");
+    ASSERT_EQ(a.w, b.w);
+    ASSERT_EQ(a.h, b.h);
+    EXPECT_EQ(a.rgb, b.rgb) << "`focal render` of the label object view's sidecar differs";
+}
+
+// Loading a session loads the label volume it records: a session (in a folder of its own) names a
+// label file by a path relative to that folder, holding no liver; the phantom comes with its own
+// labels, in which the session's green liver label object would show. After `load-preset` the
+// export shows no green, its sidecar records the file (absolute) and its hash, and `focal render`
+// of it gives the same pixels. A second session with another hash warns with both hashes.
+TEST(GuiSession, LoadingASessionLoadsTheLabelFileItRecords) {
+    focal::test::TempDir dir;
+    const std::string d = dir.path().string();
+    std::filesystem::create_directories(dir / "sessions");
+    const auto ct = focal::io::loadVolume("phantom:48x48x12");
+    const auto zeros = focal::Volume::fromInt16(
+        ct->geometry(), std::vector<std::int16_t>(std::size_t(ct->voxelCount()), 0));
+    const std::string labelFile = d + "/sessions/zeros.nrrd";
+    focal::io::writeNrrd(*zeros, labelFile);
+    const std::uint64_t hash = focal::io::loadLabelVolume(labelFile, *ct)->contentHash();
+    focal::io::Preset preset;
+    preset.settings.context.mode = focal::ContextMode::Off;
+    preset.settings.focal.enabled = true;
+    focal::Pose pose;
+    pose.sizeMm = focal::dvec3(400.0);
+    preset.focalShape = focal::FocalShape(pose, focal::Sphere{});
+    preset.focalTf = focal::tfPresetContrastVessels();
+    focal::TfObject liver;
+    liver.name = "liver";
+    liver.kind = focal::TfObjectKind::Label;
+    liver.label = 2;  // synthetic::PhantomLabel::Liver
+    liver.colour = focal::vec3(0.1f, 0.9f, 0.2f);
+    liver.opacity = 1.0f;
+    preset.focalTf.objects.push_back(liver);
+    focal::io::SessionInfo info;
+    info.program = "focal test";
+    info.volumeHash = ct->contentHash();
+    info.volumeDims = {ct->dims().x, ct->dims().y, ct->dims().z};
+    info.volumeSpacingMm = ct->spacingMm();
+    info.labels =
+        focal::io::SessionLabels{focal::io::SessionLabels::Source::File, "zeros.nrrd", hash};
+    preset.session = info;
+    focal::io::savePreset(dir / "sessions" / "zeros.session.json", preset);
+    preset.session->labels->contentHash = hash ^ 1u;
+    focal::io::savePreset(dir / "sessions" / "other-hash.session.json", preset);
+    std::ofstream(dir / "s.focal") << "load phantom:48x48x12\n"
+                                      "load-preset sessions/zeros.session.json\n"
+                                      "set camera.yaw 30\n"
+                                      "export view.png\n"
+                                      "load-preset sessions/other-hash.session.json\n"
+                                      "set camera.yaw 30\n"
+                                      "export again.png\n";
+    const int rc = run(std::string("cd ") + d + " && xvfb-run -a -s \"-screen 0 1280x800x24\" " +
+                       FOCAL_BINARY + " phantom:16x16x4 --script s.focal > log.txt 2>&1");
+    const std::string log = readText(d + "/log.txt");
+    ASSERT_EQ(rc, 0) << log;
+    const Png a = readPng(d + "/view.png");
+    ASSERT_GT(a.w, 100);
+    long lit = 0;
+    long green = 0;
+    for (std::size_t i = 0; i + 2 < a.rgb.size(); i += 3) {
+        lit += isLit(&a.rgb[i]) ? 1 : 0;
+        green += a.rgb[i + 1] > a.rgb[i] + 60 && a.rgb[i + 1] > a.rgb[i + 2] + 60 ? 1 : 0;
+    }
+    EXPECT_GT(lit, long(a.w) * long(a.h) / 20);  // the focal region shows (its base TF)
+    EXPECT_EQ(green, 0) << "the phantom's own labels were rendered, not the session's";
+    const focal::io::PresetLoad sidecar = focal::io::loadPreset(d + "/view.session.json");
+    EXPECT_TRUE(sidecar.warnings.empty()) << sidecar.warnings.front();
+    ASSERT_TRUE(sidecar.preset.session && sidecar.preset.session->labels);
+    const focal::io::SessionLabels& record = *sidecar.preset.session->labels;
+    EXPECT_EQ(record.source, focal::io::SessionLabels::Source::File);
+    EXPECT_TRUE(std::filesystem::path(record.path).is_absolute()) << record.path;
+    EXPECT_TRUE(std::filesystem::equivalent(record.path, labelFile)) << record.path;
+    EXPECT_EQ(record.contentHash, hash);
+    std::size_t warnings = 0;  // one: the second session's hash (below)
+    for (auto at = log.find("warning"); at != std::string::npos; at = log.find("warning", at + 1)) {
+        ++warnings;
+    }
+    EXPECT_EQ(warnings, 1u) << log;
+    const std::string render = std::string(FOCAL_BINARY) + " render phantom:48x48x12 --preset " +
+                               d + "/view.session.json --out " + d + "/render.png --stats " + d +
+                               "/stats.json 2> " + d + "/err.txt";
+    ASSERT_EQ(run(render), 0) << readText(d + "/err.txt");
+    EXPECT_EQ(readText(d + "/err.txt").find("warning"), std::string::npos)
+        << readText(d + "/err.txt");
+    const Png b = readPng(d + "/render.png");
+    ASSERT_EQ(a.w, b.w);
+    ASSERT_EQ(a.h, b.h);
+    EXPECT_EQ(a.rgb, b.rgb) << "`focal render` of the sidecar differs from the export";
+    // The second session's hash is not the file's: one warning naming both, expected first.
+    const auto at = log.find(
+        "focal: warning: sessions/other-hash.session.json: "
+        "session.label_volume.content_hash");
+    ASSERT_NE(at, std::string::npos) << log;
+    const std::string line = log.substr(at, log.find('\n', at) - at);
+    EXPECT_LT(line.find(focal::io::hashToHex(hash ^ 1u) + " (expected)"),
+              line.find(focal::io::hashToHex(hash) + " (actual)"))
+        << line;
+    EXPECT_NE(line.find(focal::io::hashToHex(hash) + " (actual)"), std::string::npos) << line;
+    EXPECT_EQ(readPng(d + "/again.png").rgb, a.rgb);  // the same file's labels: the same view
+}
+
+// --ui-scale: a bad value is an error naming the flag and the range (before any window opens);
+// a good one wins over FOCAL_UI_SCALE: at 1.5 the 1280 x 800 window becomes 1920 x 1200 where
+// FOCAL_UI_SCALE=2 alone would give 2560 x 1600 (X11: points are pixels, the window grows).
+TEST(GuiCli, UiScaleFlagIsCheckedAndWinsOverTheVariable) {
+    focal::test::TempDir dir;
+    const std::string d = dir.path().string();
+    for (const char* bad : {"7", "0.2", "abc", "nan"}) {
+        const int rc = run(std::string(FOCAL_BINARY) + " phantom:16x16x4 --ui-scale " + bad +
+                           " --frames 1 > " + d + "/bad.txt 2>&1");
+        const std::string out = readText(d + "/bad.txt");
+        EXPECT_NE(rc, 0) << bad;
+        EXPECT_NE(
+            out.find(std::string("--ui-scale: expected a number in [0.5, 4], got '") + bad + "'"),
+            std::string::npos)
+            << out;
+    }
+    const int rc =
+        run(std::string("cd ") + d +
+            " && FOCAL_UI_SCALE=2 xvfb-run -a -s \"-screen 0 2600x1700x24\" " + FOCAL_BINARY +
+            " phantom:16x16x4 --ui-scale 1.5 --frames 2 --screenshot s.png > log.txt "
+            "2>&1");
+    ASSERT_EQ(rc, 0) << readText(d + "/log.txt");
+    const Png png = readPng(d + "/s.png");
+    EXPECT_EQ(png.w, 1920);
+    EXPECT_EQ(png.h, 1200);
 }
 
 // Real input: xdotool drives the mouse and keyboard of the window while the script waits.

@@ -1,6 +1,6 @@
-// preset_io tests: every field survives a round trip, defaults fill what a file leaves out,
-// unknown keys are warned, wrong types / enums / ranges / versions are refused naming the JSON
-// path, --set overrides, built-in TF names and resolution relative to the volume centre.
+// preset_io tests: every field (the session's label volume record included) survives a round trip,
+// defaults fill what a file leaves out, unknown keys are warned, wrong types / enums / ranges /
+// versions are refused naming the JSON path, --set overrides, built-in TFs, volume-centre frames.
 #include "io/preset_io.h"
 
 #include <gtest/gtest.h>
@@ -431,6 +431,106 @@ TEST(PresetIo, FeaturesPositionsAndSessionRoundTrip) {
     EXPECT_EQ(presetToJson(back.preset), text);
 }
 
+TEST(PresetIo, SessionLabelVolumeRoundTripsEverySource) {
+    SessionInfo info;
+    info.program = "focal 9.9.9";
+    info.volumeHash = 0x0123456789abcdefull;
+    info.volumeDims = {8, 8, 4};
+    info.volumeSpacingMm = dvec3(1.0);
+    SessionLabels file;
+    file.source = SessionLabels::Source::File;
+    file.path = "/data/a \"quoted\" \\ back\tslash/\xc3\xa9t\xc3\xa9/labels.nrrd";
+    file.contentHash = 0xfedcba9876543210ull;
+    for (const SessionLabels& labels : {file, SessionLabels{SessionLabels::Source::Phantom, "", 0},
+                                        SessionLabels{SessionLabels::Source::None, "", 0}}) {
+        Preset p;
+        info.labels = labels;
+        p.session = info;
+        const std::string text = presetToJson(p);
+        const PresetLoad back = parsePreset(text, "s.json");
+        EXPECT_TRUE(back.warnings.empty()) << back.warnings.front();
+        ASSERT_TRUE(back.preset.session && back.preset.session->labels) << text;
+        const SessionLabels& l = *back.preset.session->labels;
+        EXPECT_EQ(l.source, labels.source);
+        EXPECT_EQ(l.path, labels.path);
+        EXPECT_EQ(l.contentHash, labels.contentHash);
+        EXPECT_EQ(presetToJson(back.preset), text);
+        // Inside the session block, where io's schema keeps it.
+        EXPECT_NE(text.find("\"session\": {"), std::string::npos);
+        EXPECT_LT(text.find("\"session\": {"), text.find("\"label_volume\": {"));
+        EXPECT_LT(text.find("\"label_volume\": {"), text.find("\"positions\""));
+    }
+    // Only a file has a path and a hash.
+    info.labels = SessionLabels{SessionLabels::Source::Phantom, "", 0};
+    Preset p;
+    p.session = info;
+    EXPECT_EQ(presetToJson(p).find("content_hash"), std::string::npos);
+    // Not recorded (presets, older sidecars): stays not recorded.
+    p.session->labels.reset();
+    const std::string text = presetToJson(p);
+    EXPECT_EQ(text.find("label_volume"), std::string::npos);
+    EXPECT_FALSE(parsePreset(text, "p.json").preset.session->labels.has_value());
+    // A relative path (hand-written) is taken from the sidecar's folder; an absolute one as is.
+    EXPECT_EQ(sessionLabelFile("/s/shot.session.json", {SessionLabels::Source::File, "l.nrrd", 0}),
+              std::filesystem::path("/s/l.nrrd"));
+    EXPECT_EQ(sessionLabelFile("/s/shot.session.json", {SessionLabels::Source::File, "/l.nrrd", 0}),
+              std::filesystem::path("/l.nrrd"));
+}
+
+TEST(PresetIo, SessionLabelVolumeFieldsAreRefusedNamingTheField) {
+    auto with = [](const std::string& block) {
+        return R"({"version": 1, "session": {"label_volume": )" + block + "}}";
+    };
+    EXPECT_EQ(errorOf(with("3")), "session.label_volume: expected an object, got 3");
+    EXPECT_EQ(errorOf(with(R"({"source": "disk"})")),
+              R"(session.label_volume.source: expected one of none, phantom, file; got "disk")");
+    EXPECT_EQ(errorOf(with(R"({"source": 1})")),
+              "session.label_volume.source: expected one of none, phantom, file; got 1");
+    EXPECT_EQ(errorOf(with(R"({"path": "/x"})")),
+              "session.label_volume.source: missing (expected one of none, phantom, file)");
+    EXPECT_EQ(errorOf(with(R"({"source": "file"})")),
+              "session.label_volume.path: missing (a file source needs the label file's path)");
+    EXPECT_EQ(errorOf(with(R"({"source": "file", "path": ""})")),
+              "session.label_volume.path: expected a non-empty string (a file source needs the "
+              "label file's path)");
+    EXPECT_EQ(errorOf(with(R"({"source": "file", "path": 7})")),
+              "session.label_volume.path: expected a string, got 7");
+    EXPECT_EQ(errorOf(with(R"({"source": "file", "path": "/x", "content_hash": "12"})")),
+              R"(session.label_volume.content_hash: expected 16 hex digits, got "12")");
+    EXPECT_EQ(
+        errorOf(with(R"({"source": "file", "path": "/x", "content_hash": "0123456789abcdeg"})")),
+        R"(session.label_volume.content_hash: expected 16 hex digits, got "0123456789abcdeg")");
+    EXPECT_EQ(errorOf(with(R"({"source": "file", "path": "/x", "content_hash": 12})")),
+              "session.label_volume.content_hash: expected a string, got 12");
+    // Unknown keys are warned with their path; a path beside another source is ignored, said so.
+    const PresetLoad extra =
+        parsePreset(with(R"({"source": "none", "colour": [1, {"a": "}"}]})"), "w.json");
+    ASSERT_EQ(extra.warnings.size(), 1u);
+    EXPECT_EQ(extra.warnings[0], "w.json: unknown key session.label_volume.colour (ignored)");
+    EXPECT_EQ(extra.preset.session->labels->source, SessionLabels::Source::None);
+    const PresetLoad stray = parsePreset(with(R"({"source": "phantom", "path": "/x"})"), "w.json");
+    ASSERT_EQ(stray.warnings.size(), 1u);
+    EXPECT_EQ(stray.warnings[0],
+              "w.json: session.label_volume.path / content_hash apply to source file only "
+              "(ignored)");
+    EXPECT_EQ(stray.preset.session->labels->source, SessionLabels::Source::Phantom);
+    EXPECT_EQ(stray.preset.session->labels->path, "");
+    // The record's one home is the session block: a top-level one is an unknown key.
+    const PresetLoad top =
+        parsePreset(R"({"version": 1, "label_volume": {"source": "none"}})", "t.json");
+    ASSERT_EQ(top.warnings.size(), 1u);
+    EXPECT_EQ(top.warnings[0], "t.json: unknown key label_volume (ignored)");
+    EXPECT_FALSE(top.preset.session.has_value());
+    // --set reaches its fields; an unknown one is refused.
+    const PresetLoad set =
+        parsePreset(with(R"({"source": "phantom"})"), "o.json",
+                    {"session.label_volume.source=file", "session.label_volume.path=/l.nrrd"});
+    EXPECT_EQ(set.preset.session->labels->source, SessionLabels::Source::File);
+    EXPECT_EQ(set.preset.session->labels->path, "/l.nrrd");
+    EXPECT_EQ(errorOf(with(R"({"source": "none"})"), {"session.label_volume.sorce=file"}),
+              "--set session.label_volume.sorce=file: unknown key session.label_volume.sorce");
+}
+
 TEST(PresetIo, FeatureFieldsAreValidatedByPath) {
     EXPECT_NE(errorOf(R"({"version": 1, "features": {"operator": "roberts"}})")
                   .find("features.operator: expected one of zh, central, sobel"),
@@ -485,7 +585,7 @@ TEST(PresetIo, WorldPositionsAreUsedAsWritten) {
     p.positions = PositionFrame::VolumeCentre;
     EXPECT_EQ(resolveCamera(p, *v, 1.0).eyeMm, p.camera.eyeMm + v->centreWorld());
     EXPECT_EQ(resolveFocalShape(p, *v)->pose().centreMm, pose.centreMm + v->centreWorld());
-    p.session = SessionInfo{"focal", v->contentHash() ^ 1u, {4, 4, 4}, dvec3(1.0)};
+    p.session = SessionInfo{"focal", v->contentHash() ^ 1u, {4, 4, 4}, dvec3(1.0), std::nullopt};
     EXPECT_NE(checkSessionVolume(p, *v).find("session.volume_hash"), std::string::npos);
     p.session->volumeHash = v->contentHash();
     EXPECT_EQ(checkSessionVolume(p, *v), "");

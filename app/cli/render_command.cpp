@@ -93,6 +93,7 @@ int runRender(const RenderOptions& o) {
     }
     if (o.stepMm > 0.0) {
         s.sampling.stepMm = static_cast<float>(o.stepMm);
+        s.sampling.stepAuto = false;
     }
     if (o.reference) {
         s.sampling.reference = true;
@@ -156,9 +157,7 @@ int runRender(const RenderOptions& o) {
     js << "  \"focal\": " << (in.focalShape && s.focal.enabled ? "true" : "false") << ",\n";
     js << "  \"reference\": " << (s.sampling.reference ? "true" : "false") << ",\n";
     js << "  \"width\": " << width << ",\n  \"height\": " << height << ",\n";
-    js << "  \"step_mm\": "
-       << jsonNumber(s.sampling.reference ? volume->minSpacingMm() / 16.0 : s.sampling.stepMm)
-       << ",\n";
+    js << "  \"step_mm\": " << jsonNumber(resolvedStepMm(s, volume->minSpacingMm())) << ",\n";
     js << "  \"frame_ms\": " << jsonNumber(median) << ",\n";
     js << "  \"frame_ms_all\": [";
     for (std::size_t i = 0; i < frameMs.size(); ++i) {

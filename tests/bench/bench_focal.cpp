@@ -1,6 +1,6 @@
-// Focal benchmark (issue 5 Performance, METHOD §7): liver CT at 512^2 (else the phantom, loudly):
-// context-off spheres of 40/100/250 px; median of 50 scripted 5-px incremental moves of a 100-px
-// sphere over boundary context; a full boundary + focal frame. Anchor camera, LUTs baked once.
+// Focal benchmark (issue 5 Performance, METHOD §7), liver CT 512^2 (else the phantom, loudly):
+// context-off spheres of 40/100/250 px; 50 scripted 5-px incremental moves of a 100-px sphere
+// and a full frame, boundary context at its default (auto) step. Anchor camera, LUTs baked once.
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
 
@@ -60,6 +60,13 @@ struct Setup {
                           Sphere{});
     }
 };
+
+// The workbench's defaults: boundary context with its default (auto) step, 0.25 x s_min.
+RenderSettings workbenchDefaults() {
+    RenderSettings s;
+    s.sampling.stepAuto = true;
+    return s;
+}
 
 const Setup& setup() {
     static const Setup s = [] {
@@ -147,7 +154,7 @@ void bmContextOff(benchmark::State& state) {
 // old and the new footprint into the previous full-quality image (an incremental frame).
 void bmIncrementalMove(benchmark::State& state) {
     const Setup& s = setup();
-    const RenderSettings settings;  // boundary context, default step
+    const RenderSettings settings = workbenchDefaults();  // boundary context, default step
     const CameraFrame cf = cameraFrame(s.camera, kSize, kSize);
     const double stepMm = 5.0 * s.mmPerPixelAtCentre;
     // Right, down, left, up, right: 10 moves each, in the screen plane.
@@ -187,7 +194,7 @@ void bmIncrementalMove(benchmark::State& state) {
 void bmFullFrame(benchmark::State& state) {
     const Setup& s = setup();
     const FocalShape shape = s.sphere(100.0);
-    const RenderSettings settings;
+    const RenderSettings settings = workbenchDefaults();
     CpuRenderer r;
     Image img(kSize, kSize);
     FrameStats st;

@@ -1,12 +1,13 @@
 // RenderService (issue 6 item 1, issue 5 item 6): one worker thread; features and bricks rebuilt
-// only when volume, FeatureSettings, request or brick size change; coarse levels use w/f x h/f
-// (METHOD §1); a focal-only change recasts the footprints into the kept float image.
+// only when their inputs change; coarse levels use w/f x h/f (METHOD §1); a focal-only change
+// shows a coarse preview of the footprints, then recasts them into the kept float image.
 #include "app/core/render_service.h"
 
 #include <sys/resource.h>
 #include <sys/syscall.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 
@@ -32,6 +33,22 @@ std::vector<int> progressiveLevels(int width, int height) {
     }
     levels.push_back(1);
     return levels;
+}
+
+Image focalPreview(const Image& full, const Image& coarse, const PixelMask& changed) {
+    Image out = full;
+    const PixelRect r = changed.bounds();
+    const int w = full.width();
+    const int h = full.height();
+    for (int y = std::max(r.y0, 0); y < std::min(r.y1, h); ++y) {
+        for (int x = std::max(r.x0, 0); x < std::min(r.x1, w); ++x) {
+            if (changed.test(x, y)) {
+                out.at(x, y) = coarse.at(std::min(x * coarse.width() / w, coarse.width() - 1),
+                                         std::min(y * coarse.height() / h, coarse.height() - 1));
+            }
+        }
+    }
+    return out;
 }
 
 // The worker starts in the body, and m_thread is the last member: loop() reads the mutex,
@@ -157,12 +174,33 @@ void RenderService::loop() {
                 RenderedFrame frame;
                 lastFull.reset();  // lastImage is stale until the recast completes
                 if (change.kind == ChangeKind::FocalOnly) {
+                    const FocalShape* oldShape = change.oldShape ? &*change.oldShape : nullptr;
+                    const int f = progressiveLevels(req.width, req.height).front();
+                    if (f > 1) {
+                        // A coarse picture first (item 1: within a UI frame of any change): the
+                        // coarsest level, shown only where the footprints changed; the exact
+                        // recast follows.
+                        Image coarse(req.width / f, req.height / f);
+                        RenderedFrame preview;
+                        renderer.render(inputs, req.scene.settings, coarse, preview.stats);
+                        const Image shown = focalPreview(
+                            lastImage, coarse,
+                            CpuRenderer::focalChangeMask(inputs, req.scene.settings, oldShape,
+                                                         lastImage.width(), lastImage.height()));
+                        preview.rgba = shown.toRgba8(req.background);
+                        preview.width = shown.width();
+                        preview.height = shown.height();
+                        preview.downscale = f;
+                        preview.serial = serial;
+                        preview.incremental = true;
+                        std::lock_guard<std::mutex> lock(m_mutex);
+                        m_done = std::move(preview);
+                    }
                     {
                         std::lock_guard<std::mutex> lock(m_mutex);
                         m_status = "rendering focal";
                     }
-                    renderer.recastFocal(inputs, req.scene.settings,
-                                         change.oldShape ? &*change.oldShape : nullptr, lastImage,
+                    renderer.recastFocal(inputs, req.scene.settings, oldShape, lastImage,
                                          frame.stats);
                 }
                 frame.rgba = lastImage.toRgba8(req.background);

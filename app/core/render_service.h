@@ -16,8 +16,10 @@
 #include "renderer/brick_grid.h"
 #include "renderer/camera.h"
 #include "renderer/feature_volumes.h"
+#include "renderer/focal_footprint.h"
 #include "renderer/focal_shape.h"
 #include "renderer/frame_stats.h"
+#include "renderer/image.h"
 #include "renderer/render_settings.h"
 #include "renderer/transfer_function.h"
 #include "renderer/volume.h"
@@ -102,5 +104,9 @@ void lowerThreadPriority();
 
 // Downscale levels used for a w x h request: 4 and 2 only when the coarse image keeps >= 32 px.
 std::vector<int> progressiveLevels(int width, int height);
+
+// The preview of a focal-only change: `full` (the last full-quality image) with the pixels set in
+// `changed` taken from `coarse` (the same view at width / f x height / f, nearest pixel).
+Image focalPreview(const Image& full, const Image& coarse, const PixelMask& changed);
 
 }  // namespace focal::app

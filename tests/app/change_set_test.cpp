@@ -231,7 +231,12 @@ TEST(ChangeSet, RenderServiceRecastsOnlyTheFocalPixels) {
         f = waitFull(svc, svc.request(b), &levels);
         ASSERT_TRUE(f.has_value());
         EXPECT_TRUE(f->incremental);
-        EXPECT_EQ(levels, std::vector<int>{1});
+        // At most the coarse preview (1/4, the changed pixels only) before the exact frame.
+        ASSERT_FALSE(levels.empty());
+        EXPECT_EQ(levels.back(), 1);
+        for (std::size_t i = 0; i + 1 < levels.size(); ++i) {
+            EXPECT_EQ(levels[i], 4);
+        }
         FrameStats full;
         EXPECT_EQ(f->rgba, directRender(b, &full)) << "step " << step;
         EXPECT_LT(f->stats.counters.raysCast * 4, full.counters.raysCast);
@@ -255,6 +260,34 @@ TEST(ChangeSet, RenderServiceRecastsOnlyTheFocalPixels) {
     EXPECT_FALSE(f->incremental);
     EXPECT_EQ(f->rgba, directRender(c, nullptr));
     EXPECT_EQ(svc.lastError(), "");
+}
+
+TEST(ChangeSet, FocalPreviewChangesOnlyTheChangedPixelsFromTheCoarseImage) {
+    Image full(64, 48), coarse(16, 12);
+    for (int y = 0; y < 48; ++y) {
+        for (int x = 0; x < 64; ++x) {
+            full.at(x, y) = vec4(0.1f, 0.2f, 0.3f, 1.0f);
+        }
+    }
+    for (int y = 0; y < 12; ++y) {
+        for (int x = 0; x < 16; ++x) {
+            coarse.at(x, y) =
+                vec4(static_cast<float>(x) / 16.0f, static_cast<float>(y) / 12.0f, 0.0f, 0.5f);
+        }
+    }
+    PixelMask changed(PixelRect{-4, -4, 40, 30});  // reaches past the image edge
+    for (const auto& [x, y] :
+         {std::pair{-2, -2}, std::pair{0, 0}, std::pair{13, 7}, std::pair{39, 29}}) {
+        changed.set(x, y);
+    }
+    const Image out = focalPreview(full, coarse, changed);
+    for (int y = 0; y < 48; ++y) {
+        for (int x = 0; x < 64; ++x) {
+            const vec4 want = changed.test(x, y) ? coarse.at(x / 4, y / 4) : full.at(x, y);
+            ASSERT_EQ(out.at(x, y), want) << x << "," << y;
+        }
+    }
+    EXPECT_EQ(out.at(13, 7), coarse.at(3, 1));
 }
 
 }  // namespace

@@ -175,7 +175,10 @@ void RenderService::loop() {
                 lastFull.reset();  // lastImage is stale until the recast completes
                 if (change.kind == ChangeKind::FocalOnly) {
                     const FocalShape* oldShape = change.oldShape ? &*change.oldShape : nullptr;
-                    const int f = progressiveLevels(req.width, req.height).front();
+                    // 1/8 when that keeps >= 32 px (a preview is meant to be quick), else 1/4.
+                    const int f = req.width / 8 >= 32 && req.height / 8 >= 32
+                                      ? 8
+                                      : progressiveLevels(req.width, req.height).front();
                     if (f > 1) {
                         // A coarse picture first (item 1: within a UI frame of any change): the
                         // coarsest level, shown only where the footprints changed; the exact

@@ -478,7 +478,9 @@ json labelsToJ(const SessionLabels& l) {
     json j;
     j["source"] = std::string(toString(l.source));
     if (l.source == SessionLabels::Source::File) {  // none and phantom have no file
-        j["path"] = l.path;
+        if (!l.path.empty()) {  // hand-written sessions only: the workbench records no paths
+            j["path"] = l.path;
+        }
         j["content_hash"] = hashToHex(l.contentHash);
     }
     return j;
@@ -513,10 +515,14 @@ SessionLabels labelsFromJ(const Ctx& c, const json& j, const std::string& path) 
     o.string("path", l.path);
     hexHash(o, "content_hash", l.contentHash);
     if (l.source == SessionLabels::Source::File) {
-        if (l.path.empty()) {
-            fail(c, o.at("path"),
-                 std::string(o.get("path") ? "expected a non-empty string" : "missing") +
-                     " (a file source needs the label file's path)");
+        // The workbench writes the content hash only (no path: issue 6 item 8); a hand-written
+        // session may name the file instead.
+        if (o.get("path") && l.path.empty()) {
+            fail(c, o.at("path"), "expected a non-empty string");
+        }
+        if (l.path.empty() && l.contentHash == 0) {
+            fail(c, o.at("content_hash"),
+                 "missing (a file source needs the label file's content_hash or path)");
         }
     } else if (o.get("path") || o.get("content_hash")) {
         if (c.warnings) {

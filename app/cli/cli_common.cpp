@@ -115,6 +115,13 @@ VolumePtr builtInPhantomLabels(const Volume& ct) {
 
 std::filesystem::path requireSessionLabelFile(const std::string& presetPath,
                                               const io::SessionLabels& recorded) {
+    if (recorded.path.empty()) {
+        throw io::IoError(presetPath, std::string(kLabelField) +
+                                          ": the session used the label volume with content "
+                                          "hash " +
+                                          io::hashToHex(recorded.contentHash) +
+                                          "; sessions record no paths: pass it with --labels FILE");
+    }
     const fs::path file = io::sessionLabelFile(presetPath, recorded);
     std::error_code ec;
     if (!fs::exists(file, ec)) {
@@ -138,7 +145,17 @@ VolumePtr resolveSessionLabels(const std::string& labelsOption, const std::strin
         return phantomLabelsFor(volumePath, volume, "--labels phantom");
     }
     if (!labelsOption.empty()) {
-        return io::loadLabelVolume(labelsOption, volume);
+        VolumePtr labels = io::loadLabelVolume(labelsOption, volume);
+        if (recorded && recorded->source == io::SessionLabels::Source::File &&
+            recorded->contentHash != 0 && labels->contentHash() != recorded->contentHash) {
+            warnings.push_back(presetPath + ": " + kLabelField +
+                               ".content_hash: the session was saved with label hash " +
+                               io::hashToHex(recorded->contentHash) + " (expected), but " +
+                               labelsOption + " has hash " + io::hashToHex(labels->contentHash()) +
+                               " (actual); rendering anyway, the picture will differ from the "
+                               "one the session was saved with");
+        }
+        return labels;
     }
     if (!recorded) {
         return nullptr;

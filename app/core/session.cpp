@@ -63,11 +63,10 @@ io::SessionLabels sessionLabels(const AppState& state) {
         }
         return out;
     }
+    // The content hash only, no path: a path can carry patient identifiers (issue 6 item 8), like
+    // the volume's, which is not recorded either. `focal render --labels FILE` and the Data panel
+    // give the file; the hash checks it.
     out.source = io::SessionLabels::Source::File;
-    std::error_code ec;
-    // Absolute: `focal render` may run from another folder than the workbench did.
-    const std::filesystem::path absolute = std::filesystem::absolute(labels.path, ec);
-    out.path = ec ? labels.path : absolute.lexically_normal().string();
     out.contentHash = labels.volume->contentHash();
     return out;
 }
@@ -116,6 +115,16 @@ std::string applySessionLabels(AppState& state, const io::Preset& preset,
         }
         case io::SessionLabels::Source::File:
             break;
+    }
+    if (record.path.empty()) {
+        // A sidecar names the file by its content hash only: the current labels, or ask.
+        if (current.volume && !builtInNow && current.volume->contentHash() == record.contentHash) {
+            state.labelRequest.reset();
+            return "";
+        }
+        return refuse(field + ": the session used the label volume with content hash " +
+                      io::hashToHex(record.contentHash) +
+                      "; load that file in the Data panel (sessions record no paths)");
     }
     const std::filesystem::path file = io::sessionLabelFile(presetPath, record);
     std::error_code ec;

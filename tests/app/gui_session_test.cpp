@@ -363,8 +363,7 @@ TEST(GuiSession, LoadingASessionLoadsTheLabelFileItRecords) {
     ASSERT_TRUE(sidecar.preset.session && sidecar.preset.session->labels);
     const focal::io::SessionLabels& record = *sidecar.preset.session->labels;
     EXPECT_EQ(record.source, focal::io::SessionLabels::Source::File);
-    EXPECT_TRUE(std::filesystem::path(record.path).is_absolute()) << record.path;
-    EXPECT_TRUE(std::filesystem::equivalent(record.path, labelFile)) << record.path;
+    EXPECT_EQ(record.path, "");  // sidecars record no paths (issue 6 item 8): the hash only
     EXPECT_EQ(record.contentHash, hash);
     std::size_t warnings = 0;  // one: the second session's hash (below)
     for (auto at = log.find("warning"); at != std::string::npos; at = log.find("warning", at + 1)) {
@@ -372,8 +371,8 @@ TEST(GuiSession, LoadingASessionLoadsTheLabelFileItRecords) {
     }
     EXPECT_EQ(warnings, 1u) << log;
     const std::string render = std::string(FOCAL_BINARY) + " render phantom:48x48x12 --preset " +
-                               d + "/view.session.json --out " + d + "/render.png --stats " + d +
-                               "/stats.json 2> " + d + "/err.txt";
+                               d + "/view.session.json --labels " + labelFile + " --out " + d +
+                               "/render.png --stats " + d + "/stats.json 2> " + d + "/err.txt";
     ASSERT_EQ(run(render), 0) << readText(d + "/err.txt");
     EXPECT_EQ(readText(d + "/err.txt").find("warning"), std::string::npos)
         << readText(d + "/err.txt");

@@ -333,7 +333,7 @@ TEST(SessionLabels, PhantomLabelObjectsThroughTheSidecarRenderTheSameBits) {
         << err;
 }
 
-TEST(SessionLabels, ALabelFileIsRecordedWithItsHashAndAMissingOneIsAnError) {
+TEST(SessionLabels, ALabelFileIsRecordedByItsHashOnlyAndGivenWithLabels) {
     const std::string spec = "phantom:48x40x16";
     AppState state = phantomWithLiverObject(spec);
     test::TempDir dir;
@@ -352,22 +352,40 @@ TEST(SessionLabels, ALabelFileIsRecordedWithItsHashAndAMissingOneIsAnError) {
     const RenderedFrame gui = renderLikeTheWorkbench(state, w, h, bg);
     EXPECT_GT(greenPixels(gui.rgba), std::size_t(w * h / 50));
 
+    // The record: source file and its content hash, no path (a path can carry patient
+    // identifiers, issue 6 item 8); the sidecar's text holds no trace of the file's name.
     const io::SessionLabels record = sessionLabels(state);
     EXPECT_EQ(record.source, io::SessionLabels::Source::File);
-    EXPECT_TRUE(std::filesystem::path(record.path).is_absolute());
-    EXPECT_TRUE(std::filesystem::equivalent(record.path, file));
+    EXPECT_EQ(record.path, "");
     EXPECT_EQ(record.contentHash, state.data.labels.volume->contentHash());
     const std::string sidecar = (dir / "shot.session.json").string();
     io::savePreset(sidecar, sessionPreset(state, w, h, bg));
+    EXPECT_EQ(readText(sidecar).find("organs"), std::string::npos);
     const io::Preset saved = io::loadPreset(sidecar).preset;
     ASSERT_TRUE(saved.session && saved.session->labels);
     EXPECT_EQ(saved.session->labels->source, io::SessionLabels::Source::File);
-    EXPECT_EQ(saved.session->labels->path, record.path);
     EXPECT_EQ(saved.session->labels->contentHash, record.contentHash);
     const std::string stats = (dir / "stats.json").string();
-    const std::string png = (dir / "same.png").string();
     std::string err;
-    ASSERT_EQ(runRender({spec, "--preset", sidecar, "--out", png, "--stats", stats}, err), 0)
+
+    // Without --labels: an error naming the sidecar, the field and the hash; nothing rendered.
+    const std::string png0 = (dir / "none.png").string();
+    EXPECT_NE(runRender({spec, "--preset", sidecar, "--out", png0, "--stats", stats}, err), 0);
+    EXPECT_NE(err.find(sidecar +
+                       ": session.label_volume: the session used the label volume "
+                       "with content hash " +
+                       io::hashToHex(record.contentHash) +
+                       "; sessions record no paths: pass it with --labels FILE"),
+              std::string::npos)
+        << err;
+    EXPECT_FALSE(std::filesystem::exists(png0));
+
+    // With the file: the same picture, no warning.
+    const std::string png = (dir / "same.png").string();
+    ASSERT_EQ(runRender({spec, "--preset", sidecar, "--labels", file.string(), "--out", png,
+                         "--stats", stats},
+                        err),
+              0)
         << err;
     EXPECT_EQ(err.find("warning"), std::string::npos) << err;
     expectSameBytes(io::readPng(png).pixels, gui.rgba);
@@ -384,35 +402,20 @@ TEST(SessionLabels, ALabelFileIsRecordedWithItsHashAndAMissingOneIsAnError) {
         io::hashToHex(io::loadLabelVolume(file.string(), *state.data.volume)->contentHash());
     ASSERT_NE(expected, actual);
     const std::string png2 = (dir / "changed.png").string();
-    ASSERT_EQ(runRender({spec, "--preset", sidecar, "--out", png2, "--stats", stats}, err), 0)
+    ASSERT_EQ(runRender({spec, "--preset", sidecar, "--labels", file.string(), "--out", png2,
+                         "--stats", stats},
+                        err),
+              0)
         << err;
     const auto at = err.find("focal: warning: " + sidecar + ": session.label_volume.content_hash");
     EXPECT_NE(at, std::string::npos) << err;
-    if (at != std::string::npos) {  // (EXPECT: the missing-file case below still runs)
+    if (at != std::string::npos) {
         const std::string line = err.substr(at, err.find('\n', at) - at);
         EXPECT_NE(line.find(expected + " (expected)"), std::string::npos) << line;
         EXPECT_NE(line.find(actual + " (actual)"), std::string::npos) << line;
         EXPECT_NE(line.find(file.string()), std::string::npos) << line;
     }
     EXPECT_EQ(greenPixels(io::readPng(png2).pixels), 0u);  // rendered, with the file's labels
-
-    // The file gone: an error naming the sidecar, the field and the file; nothing rendered.
-    std::filesystem::remove(file);
-    const std::string png3 = (dir / "missing.png").string();
-    EXPECT_NE(runRender({spec, "--preset", sidecar, "--out", png3, "--stats", stats}, err), 0);
-    EXPECT_NE(err.find(sidecar + ": session.label_volume.path: the label file " + file.string() +
-                       " does not exist"),
-              std::string::npos)
-        << err;
-    EXPECT_FALSE(std::filesystem::exists(png3));
-    // --labels overrides the record (no error: the sidecar's file is not looked for).
-    io::writeNrrd(*state.data.labels.volume, (dir / "other.nrrd").string());
-    ASSERT_EQ(runRender({spec, "--preset", sidecar, "--labels", (dir / "other.nrrd").string(),
-                         "--out", png3, "--stats", stats},
-                        err),
-              0)
-        << err;
-    expectSameBytes(io::readPng(png3).pixels, gui.rgba);
 }
 
 // `focal compare A B ARGS` in-process; its stderr in `err` (its stdout, the metrics, dropped).
@@ -585,6 +588,23 @@ TEST(SessionLabels, LoadingASessionLoadsItsLabelsAsTheDataPanelDoes) {
     next.volume = io::loadVolume("phantom:16x16x4");
     installVolume(e, std::move(next));
     EXPECT_FALSE(e.labelRequest.has_value());
+
+    // What the workbench writes (the hash, no path): the current labels when they have that
+    // hash; else an error naming the hash, and the labels stay.
+    io::Preset hashSession = phantomSession;
+    hashSession.session->labels =
+        io::SessionLabels{io::SessionLabels::Source::File, "", fileLabels.volume->contentHash()};
+    EXPECT_EQ(applySessionLabels(d, hashSession, sidecar), "");
+    EXPECT_EQ(d.data.labels.volume->contentHash(), fileLabels.volume->contentHash());
+    EXPECT_FALSE(d.labelRequest.has_value());
+    AppState g = saved;
+    const std::string unknown = applySessionLabels(g, hashSession, sidecar);
+    EXPECT_EQ(unknown, "labels not loaded: " + sidecar.string() +
+                           ": session.label_volume: the session used the label volume with "
+                           "content hash " +
+                           io::hashToHex(fileLabels.volume->contentHash()) +
+                           "; load that file in the Data panel (sessions record no paths)");
+    EXPECT_EQ(g.data.labels.volume, saved.data.labels.volume);
 
     // The file gone: an error naming the session, the field and the file; labels stay.
     std::filesystem::remove(organs);

@@ -489,10 +489,12 @@ TEST(PresetIo, SessionLabelVolumeFieldsAreRefusedNamingTheField) {
     EXPECT_EQ(errorOf(with(R"({"path": "/x"})")),
               "session.label_volume.source: missing (expected one of none, phantom, file)");
     EXPECT_EQ(errorOf(with(R"({"source": "file"})")),
-              "session.label_volume.path: missing (a file source needs the label file's path)");
+              "session.label_volume.content_hash: missing (a file source needs the label file's "
+              "content_hash or path)");
     EXPECT_EQ(errorOf(with(R"({"source": "file", "path": ""})")),
-              "session.label_volume.path: expected a non-empty string (a file source needs the "
-              "label file's path)");
+              "session.label_volume.path: expected a non-empty string");
+    // What the workbench writes: the hash alone (sessions record no paths, issue 6 item 8).
+    EXPECT_EQ(errorOf(with(R"({"source": "file", "content_hash": "00000000000000ab"})")), "");
     EXPECT_EQ(errorOf(with(R"({"source": "file", "path": 7})")),
               "session.label_volume.path: expected a string, got 7");
     EXPECT_EQ(errorOf(with(R"({"source": "file", "path": "/x", "content_hash": "12"})")),

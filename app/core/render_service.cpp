@@ -179,17 +179,26 @@ void RenderService::loop() {
                     const int f = req.width / 8 >= 32 && req.height / 8 >= 32
                                       ? 8
                                       : progressiveLevels(req.width, req.height).front();
-                    if (f > 1) {
+                    const PixelMask changed =
+                        CpuRenderer::focalChangeMask(inputs, req.scene.settings, oldShape,
+                                                     lastImage.width(), lastImage.height());
+                    if (f > 1 && changed.count() > 0) {
                         // A coarse picture first (item 1: within a UI frame of any change): the
-                        // coarsest level, shown only where the footprints changed; the exact
-                        // recast follows.
+                        // coarsest level cast only over the changed pixels' bound, shown only in
+                        // the changed pixels; the exact recast follows.
                         Image coarse(req.width / f, req.height / f);
+                        const PixelRect b = changed.bounds();
+                        PixelMask coarseRays(
+                            PixelRect{b.x0 / f - 1, b.y0 / f - 1, b.x1 / f + 2, b.y1 / f + 2});
+                        for (int y = b.y0 / f - 1; y < b.y1 / f + 2; ++y) {
+                            for (int x = b.x0 / f - 1; x < b.x1 / f + 2; ++x) {
+                                coarseRays.set(x, y);
+                            }
+                        }
                         RenderedFrame preview;
-                        renderer.render(inputs, req.scene.settings, coarse, preview.stats);
-                        const Image shown = focalPreview(
-                            lastImage, coarse,
-                            CpuRenderer::focalChangeMask(inputs, req.scene.settings, oldShape,
-                                                         lastImage.width(), lastImage.height()));
+                        renderer.render(inputs, req.scene.settings, coarseRays, coarse,
+                                        preview.stats);
+                        const Image shown = focalPreview(lastImage, coarse, changed);
                         preview.rgba = shown.toRgba8(req.background);
                         preview.width = shown.width();
                         preview.height = shown.height();

@@ -32,34 +32,51 @@ inline float lerpF(float a, float b, float t) {
     return a + t * (b - a);
 }
 
+// The trilinear sampler's corners at p (clamp, floor, fraction, x/y/z neighbour offsets), as
+// VoxelSampler::axis; shared by the value and the gradient.
+struct Corners {
+    std::ptrdiff_t base = 0;
+    std::ptrdiff_t d[3];
+    float f[3];
+};
+
+inline Corners cornersScalar(const ChunkRay& r, const float p[3]) {
+    const float hi[3] = {r.hx, r.hy, r.hz};
+    const int n[3] = {r.nx, r.ny, r.nz};
+    const std::ptrdiff_t stride[3] = {1, r.sy, r.sz};
+    Corners k;
+    for (int a = 0; a < 3; ++a) {
+        const float c = clampOrZero(p[a], hi[a]);
+        const float fl = std::floor(c);
+        const int ic = static_cast<int>(fl);
+        k.f[a] = c - fl;
+        k.base += static_cast<std::ptrdiff_t>(ic) * stride[a];
+        k.d[a] = ic + 1 < n[a] ? stride[a] : 0;
+    }
+    return k;
+}
+
+// Nested lerps x, then y, then z of at(offset from base), in VoxelSampler's order.
+template <typename At>
+inline float trilinearScalar(const Corners& k, At at) {
+    const std::ptrdiff_t* d = k.d;
+    const float c00 = lerpF(at(0), at(d[0]), k.f[0]);
+    const float c10 = lerpF(at(d[1]), at(d[0] + d[1]), k.f[0]);
+    const float c01 = lerpF(at(d[2]), at(d[0] + d[2]), k.f[0]);
+    const float c11 = lerpF(at(d[1] + d[2]), at(d[0] + d[1] + d[2]), k.f[0]);
+    return lerpF(lerpF(c00, c10, k.f[1]), lerpF(c01, c11, k.f[1]), k.f[2]);
+}
+
 // TfLut::lookup and the cell loop's opacity, lane i; Mixed cells are flagged, not evaluated.
 // FeatureVolumes::gradientAt: corners as the value sampler's, corner = float(q) * scale.
 glm::vec3 gradientScalar(const ChunkRay& r, const ChunkClassify& c, float x, float y, float z) {
     const float p[3] = {x, y, z};
-    const float hi[3] = {r.hx, r.hy, r.hz};
-    const int n[3] = {r.nx, r.ny, r.nz};
-    const std::ptrdiff_t stride[3] = {1, r.sy, r.sz};
-    std::ptrdiff_t base = 0;
-    std::ptrdiff_t d[3];
-    float f[3];
-    for (int a = 0; a < 3; ++a) {
-        const float cl = clampOrZero(p[a], hi[a]);
-        const float fl = std::floor(cl);
-        const int ic = static_cast<int>(fl);
-        f[a] = cl - fl;
-        base += static_cast<std::ptrdiff_t>(ic) * stride[a];
-        d[a] = ic + 1 < n[a] ? stride[a] : 0;
-    }
+    const Corners k = cornersScalar(r, p);
     glm::vec3 out;
     for (int ch = 0; ch < 3; ++ch) {
-        auto at = [&](std::ptrdiff_t o) {
-            return static_cast<float>(c.gradient[3 * (base + o) + ch]) * c.gradScale;
-        };
-        const float c00 = lerpF(at(0), at(d[0]), f[0]);
-        const float c10 = lerpF(at(d[1]), at(d[0] + d[1]), f[0]);
-        const float c01 = lerpF(at(d[2]), at(d[0] + d[2]), f[0]);
-        const float c11 = lerpF(at(d[1] + d[2]), at(d[0] + d[1] + d[2]), f[0]);
-        out[ch] = lerpF(lerpF(c00, c10, f[1]), lerpF(c01, c11, f[1]), f[2]);
+        out[ch] = trilinearScalar(k, [&](std::ptrdiff_t o) {
+            return static_cast<float>(c.gradient[3 * (k.base + o) + ch]) * c.gradScale;
+        });
     }
     return out;
 }
@@ -121,29 +138,9 @@ void classifyScalar(const ChunkRay& ray, const ChunkClassify& c, int i, Samples&
 
 // f(p) of VoxelSampler on the int16 field.
 float valueScalar(const ChunkRay& r, const float p[3]) {
-    const float hi[3] = {r.hx, r.hy, r.hz};
-    const int n[3] = {r.nx, r.ny, r.nz};
-    const std::ptrdiff_t stride[3] = {1, r.sy, r.sz};
-    std::ptrdiff_t base = 0;
-    std::ptrdiff_t d[3];
-    float f[3];
-    for (int a = 0; a < 3; ++a) {
-        const float c = clampOrZero(p[a], hi[a]);
-        const float fl = std::floor(c);
-        const int ic = static_cast<int>(fl);
-        f[a] = c - fl;
-        base += static_cast<std::ptrdiff_t>(ic) * stride[a];
-        d[a] = ic + 1 < n[a] ? stride[a] : 0;
-    }
-    const std::int16_t* b = r.data + base;
-    auto at = [b](std::ptrdiff_t o) { return static_cast<float>(b[o]); };
-    const float c00 = lerpF(at(0), at(d[0]), f[0]);
-    const float c10 = lerpF(at(d[1]), at(d[0] + d[1]), f[0]);
-    const float c01 = lerpF(at(d[2]), at(d[0] + d[2]), f[0]);
-    const float c11 = lerpF(at(d[1] + d[2]), at(d[0] + d[1] + d[2]), f[0]);
-    const float c0 = lerpF(c00, c10, f[1]);
-    const float c1 = lerpF(c01, c11, f[1]);
-    return lerpF(c0, c1, f[2]);
+    const Corners k = cornersScalar(r, p);
+    const std::int16_t* b = r.data + k.base;
+    return trilinearScalar(k, [b](std::ptrdiff_t o) { return static_cast<float>(b[o]); });
 }
 
 // Lane i of the scalar twin: position, hard mask, value, candidate bit, classification.

@@ -17,7 +17,7 @@ add_library(focal_renderer STATIC
     feature_volumes.cpp
     brick_grid.cpp
     slice_sampler.cpp
-    render_settings.cpp segments.cpp cpu_renderer.cpp modes/modes.cpp modes/dvr.cpp modes/boundary.cpp modes/dmip.cpp modes/iso.cpp modes/mip.cpp modes/debug.cpp simd/chunk_sampler.cpp
+    render_settings.cpp segments.cpp context_cache.cpp cpu_renderer.cpp modes/modes.cpp modes/dvr.cpp modes/boundary.cpp modes/dmip.cpp modes/iso.cpp modes/mip.cpp modes/debug.cpp simd/chunk_sampler.cpp
 )
 target_include_directories(focal_renderer PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(focal_renderer PUBLIC glm::glm TBB::tbb PRIVATE focal_warnings_numeric)

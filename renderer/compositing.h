@@ -121,6 +121,12 @@ struct AccumulatorT {
         colour += transmittance * glm::vec<3, T>(layer.r, layer.g, layer.b);
         transmittance *= (T(1) - layer.a);
     }
+    // A block composited on its own from (0, 1), behind what this accumulator holds (METHOD §6:
+    // segments, and the context blocks of ContextBlockCache, composite front to back).
+    void addBlock(const glm::vec<3, T>& blockColour, T blockTransmittance) {
+        colour += transmittance * blockColour;
+        transmittance *= blockTransmittance;
+    }
     // Early termination test: T <= eps (eps = 0 never terminates).
     bool terminated(T eps) const { return transmittance <= eps; }
 

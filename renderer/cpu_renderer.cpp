@@ -231,9 +231,54 @@ FrameKernel<T, V> makeKernel(const FrameSetup& f, const V* voxels) {
     return k;
 }
 
+// Where one pixel's context blocks live in a ContextBlockCache (tile null: no cache).
+struct PixelCacheSlot {
+    ContextBlockCache* cache = nullptr;
+    ContextBlockCache::Tile* tile = nullptr;
+    int index = 0;       // the pixel within its tile, row-major
+    bool fresh = false;  // a whole-image render: the pixel's span is allocated anew
+};
+
+// The pixel's PixelBlocks: its span of the cache when there is one that matches this ray.
+template <typename T>
+PixelBlocks pixelBlocks(const RayKernel<T>& rk, double rayA, double rayB,
+                        const PixelCacheSlot& slot) {
+    PixelBlocks pb;
+    pb.rayA = rayA;
+    pb.rayB = rayB;
+    if (slot.tile == nullptr) {
+        return pb;
+    }
+    const CellRange range = rk.lattice.cells(rayA, rayB);
+    if (range.empty()) {
+        return pb;
+    }
+    const std::int64_t first = contextBlockOf(range.first);
+    const std::int64_t count = contextBlockOf(range.last) - first + 1;
+    ContextBlockCache::PixelSpan& span = slot.tile->spans[static_cast<std::size_t>(slot.index)];
+    std::vector<ContextBlockValue>& values = slot.tile->values;
+    if (slot.fresh) {
+        span = {};
+        if (count <= std::int64_t{1} << 20 &&
+            slot.cache->reserve(static_cast<std::uint64_t>(count))) {
+            span = {first, static_cast<std::uint32_t>(values.size()),
+                    static_cast<std::uint32_t>(count)};
+            values.resize(values.size() + static_cast<std::size_t>(count));  // all unknown
+        }
+    }
+    if (span.count != 0 && span.firstBlock == first && span.count == count) {
+        pb.values = values.data() + span.offset;
+        pb.firstBlock = first;
+        pb.count = count;
+        pb.read = !slot.fresh;
+    }
+    return pb;
+}
+
 template <typename T, typename V>
 RgbaT<T> tracePixel(const FrameKernel<T, V>& fk, const FrameSetup& f, const DRay& wr, double jitter,
-                    FrameCounters& counters, RayRecord& record, int* segCount) {
+                    FrameCounters& counters, RayRecord& record, int* segCount,
+                    const PixelCacheSlot& slot = {}) {
     const dmat3& ainv = f.volume->indexFromWorldLinear();
     const dvec3 oIdx = f.volume->indexFromWorld(wr.origin);
     const dvec3 dIdx = ainv * wr.direction;
@@ -270,12 +315,14 @@ RgbaT<T> tracePixel(const FrameKernel<T, V>& fk, const FrameSetup& f, const DRay
     if (f.s.debug != DebugView::None) {
         return kernel::debugPixel(fk, rk, segs, f.s.debug, counters);
     }
+    // The ray's context domain, as buildSegments clips it.
+    const PixelBlocks blocks = pixelBlocks(rk, std::fmax(box.t0, 0.0), box.t1, slot);
     AccumulatorT<T> acc;
     for (const Segment& s : segs) {
         if (s.role == SegmentRole::Focal) {
             kernel::integrateFocal(fk, rk, s, acc, counters, record);
         } else {
-            kernel::integrateContext(fk, rk, s, acc, counters, record);
+            kernel::integrateContext(fk, rk, s, acc, counters, record, blocks);
         }
         if (acc.terminated(fk.terminationEps)) {
             break;
@@ -299,10 +346,12 @@ inline vec4 overOutline(const OutlinePass& o, const vec4& p) {
 }
 
 // mask: null = every pixel of the region; otherwise only its set pixels are traced and written.
+// cache: null, or the cache this frame fills (fresh) or reads and updates.
 template <typename T, typename V>
 void renderTiles(const FrameSetup& f, const V* voxels, const CameraFrame& cam,
                  const PixelRegion& region, const PixelMask* mask, const OutlinePass& outline,
-                 Image& image, std::vector<FrameCounters>& tileCounters) {
+                 ContextBlockCache* cache, bool cacheFresh, Image& image,
+                 std::vector<FrameCounters>& tileCounters) {
     const FrameKernel<T, V> fk = makeKernel<T, V>(f, voxels);
     const int w = image.width();
     const int h = image.height();
@@ -324,6 +373,12 @@ void renderTiles(const FrameSetup& f, const V* voxels, const CameraFrame& cam,
                     continue;
                 }
                 FrameCounters& c = tileCounters[static_cast<std::size_t>(tile)];
+                PixelCacheSlot slot;
+                if (cache != nullptr) {
+                    slot.cache = cache;
+                    slot.tile = &cache->tile(tile);
+                    slot.fresh = cacheFresh;
+                }
                 for (int y = y0; y < y1; ++y) {
                     for (int x = x0; x < x1; ++x) {
                         if (mask != nullptr && !mask->test(x, y)) {
@@ -337,8 +392,10 @@ void renderTiles(const FrameSetup& f, const V* voxels, const CameraFrame& cam,
                                       static_cast<std::uint32_t>(w), static_cast<std::uint32_t>(h),
                                       seed))
                                 : 0.0;
-                        RayRecord rec;
-                        const RgbaT<T> px = tracePixel(fk, f, wr, j, c, rec, nullptr);
+                        RayRecord rec = image.hasDepth() ? RayRecord{} : RayRecord::unwanted();
+                        slot.index = (y - ty * CpuRenderer::kTileSize) * CpuRenderer::kTileSize +
+                                     (x - tx * CpuRenderer::kTileSize);
+                        const RgbaT<T> px = tracePixel(fk, f, wr, j, c, rec, nullptr, slot);
                         const vec4 out(static_cast<float>(px.r), static_cast<float>(px.g),
                                        static_cast<float>(px.b), static_cast<float>(px.a));
                         image.at(x, y) = outline.active && outline.rim.test(x, y)
@@ -351,6 +408,24 @@ void renderTiles(const FrameSetup& f, const V* voxels, const CameraFrame& cam,
                 }
             }
         });
+}
+
+// What the context's blocks depend on besides the focal region (ContextBlockCache).
+ContextCacheKey contextCacheKey(const RenderInputs& in, const FrameSetup& f, int width,
+                                int height) {
+    ContextCacheKey k;
+    k.width = width;
+    k.height = height;
+    k.camera = *in.camera;
+    k.sampling = f.s.sampling;
+    k.stepMm = f.stepMm;
+    k.context = f.s.context;
+    k.lighting = f.s.lighting;
+    k.volume = f.volume;
+    k.features = f.features;
+    k.labels = f.labels;
+    k.contextTfHash = transferFunctionHash(*f.contextTf);
+    return k;
 }
 
 // The whole frame, or only the set pixels of `mask` (same per-pixel code either way).
@@ -423,23 +498,49 @@ void renderFrame(const RenderInputs& inputs, const RenderSettings& settings,
     stats.bricksVisible = f.bricksVisible;
     stats.setupMs = msSince(t0);
 
+    // The context block cache: a whole-image frame fills it anew, any other frame of the same
+    // key reads and updates it (values are bit-exact, so the image is the same either way).
+    ContextBlockCache* cache = nullptr;
+    bool cacheFresh = false;
+    const ContextMode ctxMode = f.s.context.mode;
+    if (inputs.contextCache != nullptr && !f.doublePath && f.s.debug == DebugView::None &&
+        (ctxMode == ContextMode::Boundary || ctxMode == ContextMode::Dvr)) {
+        const ContextCacheKey key = contextCacheKey(inputs, f, image.width(), image.height());
+        const bool whole = mask == nullptr && region.x0 == 0 && region.y0 == 0 &&
+                           region.x1 == image.width() && region.y1 == image.height();
+        if (whole) {
+            const int tilesX =
+                (image.width() + CpuRenderer::kTileSize - 1) / CpuRenderer::kTileSize;
+            const int tilesY =
+                (image.height() + CpuRenderer::kTileSize - 1) / CpuRenderer::kTileSize;
+            inputs.contextCache->begin(key, tilesX, tilesY, CpuRenderer::kTileSize);
+            cache = inputs.contextCache;
+            cacheFresh = true;
+        } else if (inputs.contextCache->valid() && inputs.contextCache->key() == key) {
+            cache = inputs.contextCache;
+        }
+    }
+
     const auto t1 = std::chrono::steady_clock::now();
     std::vector<FrameCounters> tiles;
     const Volume& vol = *f.volume;
     if (vol.voxelType() == VoxelType::Int16) {
         const std::int16_t* v = vol.int16Voxels().data();
         if (f.doublePath) {
-            renderTiles<double>(f, v, cam, cast, mask, outline, image, tiles);
+            renderTiles<double>(f, v, cam, cast, mask, outline, nullptr, false, image, tiles);
         } else {
-            renderTiles<float>(f, v, cam, cast, mask, outline, image, tiles);
+            renderTiles<float>(f, v, cam, cast, mask, outline, cache, cacheFresh, image, tiles);
         }
     } else {
         const float* v = vol.floatVoxels().data();
         if (f.doublePath) {
-            renderTiles<double>(f, v, cam, cast, mask, outline, image, tiles);
+            renderTiles<double>(f, v, cam, cast, mask, outline, nullptr, false, image, tiles);
         } else {
-            renderTiles<float>(f, v, cam, cast, mask, outline, image, tiles);
+            renderTiles<float>(f, v, cam, cast, mask, outline, cache, cacheFresh, image, tiles);
         }
+    }
+    if (cacheFresh) {
+        cache->finish();
     }
     for (const FrameCounters& c : tiles) {
         stats.counters += c;

@@ -16,6 +16,7 @@ struct FrameCounters {
     std::uint64_t bricksVisited = 0;    // brick runs entered by the ray walk (visible or not)
     std::uint64_t bricksSkipped = 0;    // brick runs the active mode cannot see
     std::uint64_t isoRefinements = 0;   // crossings refined by bisection
+    std::uint64_t contextBlocksCached = 0;  // context blocks merged from a ContextBlockCache
 
     FrameCounters& operator+=(const FrameCounters& o) {
         raysCast += o.raysCast;
@@ -25,6 +26,7 @@ struct FrameCounters {
         bricksVisited += o.bricksVisited;
         bricksSkipped += o.bricksSkipped;
         isoRefinements += o.isoRefinements;
+        contextBlocksCached += o.contextBlocksCached;
         return *this;
     }
 };

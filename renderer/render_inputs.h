@@ -1,5 +1,6 @@
-// RenderInputs: non-owning pointers to everything one frame reads (METHOD §0-§7). The caller keeps
-// the objects alive during render(); nothing here is copied or owned.
+// RenderInputs: non-owning pointers to everything one frame reads (METHOD §0-§7), and an optional
+// context cache it may update. The caller keeps the objects alive during render(); nothing here is
+// copied or owned.
 // Null means "absent": no features (modes needing them draw nothing), no bricks (no skipping), no
 // focal TF (the context TF is used), no labels (label objects never match), no LUTs (baked per
 // frame).
@@ -7,6 +8,7 @@
 
 #include "renderer/brick_grid.h"
 #include "renderer/camera.h"
+#include "renderer/context_cache.h"
 #include "renderer/feature_volumes.h"
 #include "renderer/focal_shape.h"
 #include "renderer/transfer_function.h"
@@ -25,6 +27,9 @@ struct RenderInputs {
     const TfLut* contextLut = nullptr;       // optional: baked from contextTf by the caller
     const TfLut* focalLut = nullptr;         // optional: baked from focalTf by the caller
     const FocalShape* focalShape = nullptr;  // focal region; null or focal.enabled false: none
+    // Optional, and the one thing render() writes besides the image: whole-image renders fill it,
+    // masked ones (recastFocal) read and update it; the image never depends on it.
+    ContextBlockCache* contextCache = nullptr;
 };
 
 }  // namespace focal

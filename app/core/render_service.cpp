@@ -109,6 +109,8 @@ void RenderService::loop() {
     // The last full-quality image and the request it shows exactly (none after a failure).
     std::optional<RenderRequest> lastFull;
     Image lastImage;
+    // The context blocks of lastImage's rays: a focal-only recast merges those it does not cut.
+    ContextBlockCache contextBlocks;
 
     for (;;) {
         RenderRequest req;
@@ -212,7 +214,9 @@ void RenderService::loop() {
                         std::lock_guard<std::mutex> lock(m_mutex);
                         m_status = "rendering focal";
                     }
-                    renderer.recastFocal(inputs, req.scene.settings, oldShape, lastImage,
+                    RenderInputs cached = inputs;
+                    cached.contextCache = &contextBlocks;
+                    renderer.recastFocal(cached, req.scene.settings, oldShape, lastImage,
                                          frame.stats);
                 }
                 frame.rgba = lastImage.toRgba8(req.background);
@@ -241,7 +245,9 @@ void RenderService::loop() {
                 }
                 Image image(req.width / level, req.height / level);
                 RenderedFrame frame;
-                renderer.render(inputs, req.scene.settings, image, frame.stats);
+                RenderInputs levelInputs = inputs;
+                levelInputs.contextCache = level == 1 ? &contextBlocks : nullptr;
+                renderer.render(levelInputs, req.scene.settings, image, frame.stats);
                 frame.rgba = image.toRgba8(req.background);
                 frame.width = image.width();
                 frame.height = image.height();

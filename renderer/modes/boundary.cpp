@@ -55,7 +55,8 @@ struct BoundaryPolicy {
 
 template <typename T, typename V>
 void integrateBoundary(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, const Segment& seg,
-                       AccumulatorT<T>& acc, FrameCounters& counters, RayRecord& record) {
+                       AccumulatorT<T>& acc, FrameCounters& counters, RayRecord& record,
+                       const PixelBlocks& blocks) {
     if (fk.features == nullptr || !fk.features->hasMask()) {
         return;  // no mask: nothing is a boundary (requiredFeatures() asks for it)
     }
@@ -68,13 +69,13 @@ void integrateBoundary(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, con
                                       b.softMask,
                                       fk.features->hasGradient()};
     compositeCells(fk, ray, seg, fk.context, fk.contextSkip, fk.ctx.shading, policy, acc, counters,
-                   record);
+                   record, &blocks);
 }
 
 #define FOCAL_INST_BOUNDARY(T, V)                                                           \
     template void integrateBoundary<T, V>(const FrameKernel<T, V>&, const RayKernel<T>&,    \
                                           const Segment&, AccumulatorT<T>&, FrameCounters&, \
-                                          RayRecord&);
+                                          RayRecord&, const PixelBlocks&);
 FOCAL_KERNEL_INSTANTIATE(FOCAL_INST_BOUNDARY)
 
 }  // namespace focal::kernel

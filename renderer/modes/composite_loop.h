@@ -10,10 +10,148 @@
 #include <type_traits>
 #include <vector>
 
+#include "renderer/context_cache.h"
 #include "renderer/modes/modes.h"
 #include "renderer/shading.h"
 
 namespace focal::kernel {
+
+// One context segment's walk over its blocks (see compositeCells): which blocks are merged from
+// the pixel's cache, which are integrated (in stretches of consecutive blocks), and the stores.
+template <typename T>
+class ContextBlockRun {
+public:
+    ContextBlockRun(const PixelBlocks& px, const RayLattice& lattice, const Segment& seg,
+                    AccumulatorT<T>& acc, T terminationEps, FrameCounters& counters,
+                    RayRecord& record)
+        : m_px(px),
+          m_lattice(lattice),
+          m_seg(seg),
+          m_acc(acc),
+          m_eps(terminationEps),
+          m_counters(counters),
+          m_record(record),
+          // A ghosted front composites other values than the same blocks behind the shape.
+          m_cacheable(std::is_same_v<T, float> && px.values != nullptr &&
+                      seg.opacityFactor == 1.0f) {}
+
+    // Before cells of block j are composited into `block`: merges the open block when j is a new
+    // one; false when that terminated the ray.
+    bool open(std::int64_t j, AccumulatorT<T>& block) {
+        if (j == m_open) {
+            return true;
+        }
+        if (m_open != kNone && !flush(block, true)) {
+            return false;
+        }
+        m_open = j;
+        return true;
+    }
+
+    // The segment's blocks in order: known ones merged, runs of the others integrated by
+    // walk(kFrom, kTo) -> bool (false: terminated), which composites through open().
+    template <typename Walk>
+    void integrate(const SegmentCells& cells, AccumulatorT<T>& block, Walk&& walk) {
+        const std::int64_t bFirst = contextBlockOf(cells.range.first);
+        const std::int64_t bLast = contextBlockOf(cells.range.last);
+        for (std::int64_t j = bFirst; j <= bLast;) {
+            if (const ContextBlockValue* v = known(j)) {
+                // A block in which the ray's T crosses 1/2 or the termination threshold is
+                // integrated instead: that finds the hit cell, or where the ray stops.
+                const T t = static_cast<T>(v->t);
+                const T rayT = m_acc.transmittance * t;
+                if (!(m_record.firstHitT == kInfinity && rayT <= T(0.5)) && !(rayT <= m_eps)) {
+                    m_acc.addBlock(
+                        Vec3<T>(static_cast<T>(v->r), static_cast<T>(v->g), static_cast<T>(v->b)),
+                        t);
+                    ++m_counters.contextBlocksCached;
+                    m_nextStore = j + 1;
+                    if (m_acc.terminated(m_eps)) {
+                        return;
+                    }
+                    ++j;
+                    continue;
+                }
+            }
+            std::int64_t j2 = j;
+            while (j2 < bLast && known(j2 + 1) == nullptr) {
+                ++j2;
+            }
+            m_nextStore = j;
+            const bool go = walk(std::max(cells.range.first, j * kContextBlockCells),
+                                 std::min(cells.range.last, (j2 + 1) * kContextBlockCells - 1));
+            if (m_open != kNone) {
+                // The last block walked: complete, or cut short where the ray terminated (which
+                // depends on T_acc: merged, not stored).
+                flush(block, go);
+            }
+            if (!go) {
+                return;
+            }
+            storeIdentityBefore(j2 + 1);  // walked blocks nothing was composited in
+            if (m_acc.terminated(m_eps)) {
+                return;
+            }
+            j = j2 + 1;
+        }
+    }
+
+private:
+    static constexpr std::int64_t kNone = std::numeric_limits<std::int64_t>::min();
+
+    bool flush(AccumulatorT<T>& block, bool complete) {
+        m_acc.addBlock(block.colour, block.transmittance);
+        storeIdentityBefore(m_open);
+        if (complete) {
+            store(m_open, block.colour, block.transmittance);
+        }
+        m_nextStore = m_open + 1;
+        block = AccumulatorT<T>{};
+        m_open = kNone;
+        return !m_acc.terminated(m_eps);
+    }
+    // Cells of block j clipped to the ray's context domain lie wholly inside this segment.
+    bool uncut(std::int64_t j) const {
+        const double lo = std::max(m_lattice.tau(j * kContextBlockCells), m_px.rayA);
+        const double hi = std::min(m_lattice.tau((j + 1) * kContextBlockCells), m_px.rayB);
+        return m_seg.t0 <= lo && hi <= m_seg.t1;
+    }
+    ContextBlockValue* slot(std::int64_t j) const {
+        const std::int64_t i = j - m_px.firstBlock;
+        return m_cacheable && i >= 0 && i < m_px.count && uncut(j) ? m_px.values + i : nullptr;
+    }
+    const ContextBlockValue* known(std::int64_t j) const {
+        if (!m_px.read) {
+            return nullptr;
+        }
+        const ContextBlockValue* v = slot(j);
+        return v != nullptr && v->known() ? v : nullptr;
+    }
+    void store(std::int64_t j, const Vec3<T>& c, T t) {
+        if constexpr (std::is_same_v<T, float>) {
+            if (ContextBlockValue* v = slot(j)) {
+                *v = ContextBlockValue{c.x, c.y, c.z, t};
+            }
+        }
+    }
+    void storeIdentityBefore(std::int64_t jEnd) {
+        for (std::int64_t j = m_nextStore; j < jEnd; ++j) {
+            store(j, Vec3<T>(0), T(1));
+        }
+        m_nextStore = std::max(m_nextStore, jEnd);
+    }
+
+    const PixelBlocks& m_px;
+    const RayLattice& m_lattice;
+    const Segment& m_seg;
+    AccumulatorT<T>& m_acc;
+    T m_eps;
+    FrameCounters& m_counters;
+    RayRecord& m_record;
+    bool m_cacheable;
+    std::int64_t m_open = kNone;
+    std::int64_t m_nextStore = 0;
+};
 
 // Policy: bool pre(p, T& m) (false: cell contributes nothing, skip the sample);
 //         T post(p, Vec3<T>& g, bool& haveG) (extra opacity factor, may fetch the gradient);
@@ -22,31 +160,50 @@ namespace focal::kernel {
 //         after filling in what it needs).
 // The float / int16 path samples interior cells in packed runs (sampleRun, bit for bit the
 // scalar f) and composites them in order, so the picture is the same with SIMD on or off.
-template <typename T, typename V, typename Policy>
-inline void compositeCells(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, const Segment& seg,
-                           const Classifier<T>& cls, const std::uint8_t* skipDistance, bool shading,
-                           const Policy& policy, AccumulatorT<T>& acc, FrameCounters& counters,
-                           RayRecord& record) {
+//
+// blocks: null for a focal segment (cells composite straight into acc); for a context segment the
+// block scheme of ContextBlockCache: each block of kContextBlockCells cells composites from (0, 1)
+// and merges into acc; the ray's T at a cell is T_acc * T_block, which early termination and the
+// first hit test. With blocks->values, known blocks wholly inside the segment are merged from the
+// cache when T_acc * T_block crosses neither threshold in them (T_block only falls along a block,
+// so its final value tells), else integrated: bit for bit what integrating them all gives. The
+// blocks integrated whole are stored (a terminated one depends on T_acc and is not).
+// kBlocked: blocks != null (a compile-time copy of the test, so that the focal loop keeps its
+// accumulator in registers and the context loop its block's).
+template <bool kBlocked, typename T, typename V, typename Policy>
+inline void compositeCellsIn(const FrameKernel<T, V>& fk, const RayKernel<T>& ray,
+                             const Segment& seg, const Classifier<T>& cls,
+                             const std::uint8_t* skipDistance, bool shading, const Policy& policy,
+                             AccumulatorT<T>& acc, FrameCounters& counters, RayRecord& record,
+                             const PixelBlocks* blocks) {
     const T factor = static_cast<T>(seg.opacityFactor);
     if (!(factor > T(0))) {
         return;
     }
     const double invHRef = 1.0 / static_cast<double>(cls.hRefMm);
+    // The block being composited (context), or acc itself (focal).
+    AccumulatorT<T> block;
+    AccumulatorT<T>& target = kBlocked ? block : acc;
     // A classified cell: shade, composite, note the hit; false when the ray terminates.
+    // shaded: col is already lit (the chunk shaded it, bit for bit as below).
     auto emit = [&](const LatticeCell& c, const Vec3<T>& p, Vec3<T> col, T alpha, Vec3<T> g,
-                    bool haveG) {
+                    bool haveG, bool shaded = false) {
         if (!(alpha > T(0))) {
             return true;
         }
-        if (shading) {
+        if (shading && !shaded) {
             if (!haveG) {
                 g = gradientWorld(fk, p);
             }
             col = shadeHeadlight(col, headlightCosine(g, ray.dirWorld, fk.gradEps), fk.light);
         }
-        acc.add(col, alpha);
-        noteHit(acc, c.mid, record);
-        return !acc.terminated(fk.terminationEps);
+        target.add(col, alpha);
+        // The ray's T: acc's, times the open block's (what merging it would give, same rounding).
+        const T rayT = kBlocked ? acc.transmittance * block.transmittance : acc.transmittance;
+        if (record.firstHitT == kInfinity && rayT <= T(0.5)) {
+            record.firstHitT = c.mid;
+        }
+        return !(rayT <= fk.terminationEps);
     };
     // One cell; classify() gives cls(f(p), p) (computed here, or taken from a chunk).
     // maskTested: the chunk already found the hard mask set here, which is all pre() decides.
@@ -86,13 +243,35 @@ inline void compositeCells(const FrameKernel<T, V>& fk, const RayKernel<T>& ray,
             hullHi = pos.back().hi + (1e-5f * std::fabs(pos.back().hi) + 1e-5f);
         }
     }
+    // Context blocks: the block a cell is composited in is opened (the previous one merged) just
+    // before the cell; null for the focal region.
+    ContextBlockRun<T>* blockRun = nullptr;
+    // visitCells over k0..k1, opening each block where its cells start.
+    auto scalarCells = [&](const SegmentCells& cells, std::int64_t k0, std::int64_t k1) {
+        if constexpr (!kBlocked) {
+            return visitCells(ray, cells, k0, k1, counters, visit);
+        }
+        for (std::int64_t k = k0; k <= k1;) {
+            const std::int64_t j = contextBlockOf(k);
+            const std::int64_t kEnd = std::min(k1, (j + 1) * kContextBlockCells - 1);
+            if (!blockRun->open(j, block)) {
+                counters.cellsTerminated += static_cast<std::uint64_t>(cells.range.last - k + 1);
+                return false;
+            }
+            if (!visitCells(ray, cells, k, kEnd, counters, visit)) {
+                return false;
+            }
+            k = kEnd + 1;
+        }
+        return true;
+    };
     auto visitRun = [&](const SegmentCells& cells, std::int64_t k0, std::int64_t k1) {
         if constexpr (std::is_same_v<T, float> && std::is_same_v<V, std::int16_t>) {
             // Interior cells in chunks; the two clipped end cells through visitCells.
             const std::int64_t i0 = std::max(k0, cells.range.first + 1);
             const std::int64_t i1 = std::min(k1, cells.range.last - 1);
             if (i1 >= i0) {
-                if (!visitCells(ray, cells, k0, i0 - 1, counters, visit)) {
+                if (!scalarCells(cells, k0, i0 - 1)) {
                     return false;
                 }
                 const ChunkRay cr = chunkRay(fk.field, ray, policy.hardMask());
@@ -113,6 +292,16 @@ inline void compositeCells(const FrameKernel<T, V>& fk, const RayKernel<T>& ray,
                         classify.gradient = fk.features->gradientPart()->quantised.front().data();
                         classify.gradScale = fk.features->gradientScale();
                     }
+                    // ... and shades it in the lanes too, when its exponent allows.
+                    if (chunkOpacity && shading && classify.gradient != nullptr &&
+                        shadingInLanes(fk.light)) {
+                        classify.shade = true;
+                        classify.light = fk.light;
+                        classify.viewX = static_cast<float>(ray.dirWorld.x);
+                        classify.viewY = static_cast<float>(ray.dirWorld.y);
+                        classify.viewZ = static_cast<float>(ray.dirWorld.z);
+                        classify.gradEps = static_cast<float>(fk.gradEps);
+                    }
                 }
                 // Runs of up to 64 cells when a hard mask thins them (packed gathers pay off);
                 // 16 otherwise, so a terminating ray wastes at most one chunk of samples.
@@ -129,7 +318,9 @@ inline void compositeCells(const FrameKernel<T, V>& fk, const RayKernel<T>& ray,
                         const bool classified =
                             classifyIn != nullptr && ((s.exact >> slot) & 1u) == 0;
                         bool go = true;
-                        if (!classified) {
+                        if (kBlocked && !blockRun->open(contextBlockOf(k + i), block)) {
+                            go = false;
+                        } else if (!classified) {
                             go = body(c, p, [&] { return cls(s.value[slot], p); });
                         } else if (chunkOpacity) {
                             const bool haveG = classify.gradient != nullptr;
@@ -137,7 +328,7 @@ inline void compositeCells(const FrameKernel<T, V>& fk, const RayKernel<T>& ray,
                                 c, p, Vec3<T>(s.red[slot], s.green[slot], s.blue[slot]),
                                 s.alpha[slot],
                                 haveG ? Vec3<T>(s.gx[slot], s.gy[slot], s.gz[slot]) : Vec3<T>(0),
-                                haveG);
+                                haveG, classify.shade);
                         } else {
                             go = body(
                                 c, p,
@@ -156,12 +347,39 @@ inline void compositeCells(const FrameKernel<T, V>& fk, const RayKernel<T>& ray,
                     }
                     counters.cellsSampled += static_cast<std::uint64_t>(n);
                 }
-                return visitCells(ray, cells, i1 + 1, k1, counters, visit);
+                return scalarCells(cells, i1 + 1, k1);
             }
         }
-        return visitCells(ray, cells, k0, k1, counters, visit);
+        return scalarCells(cells, k0, k1);
     };
-    walkVisibleCells(ray, seg.t0, seg.t1, fk.bricks, skipDistance, counters, visitRun);
+    if constexpr (!kBlocked) {
+        walkVisibleCells(ray, seg.t0, seg.t1, fk.bricks, skipDistance, counters, visitRun);
+        return;
+    }
+    const SegmentCells cells(ray.lattice, seg.t0, seg.t1);
+    if (cells.range.empty()) {
+        return;
+    }
+    ContextBlockRun<T> run(*blocks, ray.lattice, seg, acc, fk.terminationEps, counters, record);
+    blockRun = &run;
+    run.integrate(cells, block, [&](std::int64_t kFrom, std::int64_t kTo) {
+        return walkVisibleCells(ray, cells, kFrom, kTo, fk.bricks, skipDistance, counters,
+                                visitRun);
+    });
+}
+
+template <typename T, typename V, typename Policy>
+inline void compositeCells(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, const Segment& seg,
+                           const Classifier<T>& cls, const std::uint8_t* skipDistance, bool shading,
+                           const Policy& policy, AccumulatorT<T>& acc, FrameCounters& counters,
+                           RayRecord& record, const PixelBlocks* blocks) {
+    if (blocks != nullptr) {
+        compositeCellsIn<true>(fk, ray, seg, cls, skipDistance, shading, policy, acc, counters,
+                               record, blocks);
+    } else {
+        compositeCellsIn<false>(fk, ray, seg, cls, skipDistance, shading, policy, acc, counters,
+                                record, blocks);
+    }
 }
 
 }  // namespace focal::kernel

@@ -24,7 +24,7 @@ RgbaT<T> debugPixel(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, const 
                 if (s.role == SegmentRole::Focal) {
                     integrateFocal(fk, ray, s, acc, counters, rec);
                 } else {
-                    integrateContext(fk, ray, s, acc, counters, rec);
+                    integrateContext(fk, ray, s, acc, counters, rec, PixelBlocks{});
                 }
                 if (acc.terminated(fk.terminationEps)) {
                     break;
@@ -69,7 +69,7 @@ RgbaT<T> debugPixel(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, const 
                 if (s.role == SegmentRole::Focal) {
                     integrateFocal(fk, ray, s, acc, local, rec);
                 } else {
-                    integrateContext(fk, ray, s, acc, local, rec);
+                    integrateContext(fk, ray, s, acc, local, rec, PixelBlocks{});
                 }
                 if (acc.terminated(fk.terminationEps)) {
                     break;

@@ -24,14 +24,17 @@ struct PlainPolicy {
 template <typename T, typename V>
 void integrateDvr(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, const Segment& seg,
                   const Classifier<T>& cls, const std::uint8_t* skipDistance, bool shading,
-                  AccumulatorT<T>& acc, FrameCounters& counters, RayRecord& record) {
-    compositeCells(fk, ray, seg, cls, skipDistance, shading, PlainPolicy{}, acc, counters, record);
+                  AccumulatorT<T>& acc, FrameCounters& counters, RayRecord& record,
+                  const PixelBlocks* blocks) {
+    compositeCells(fk, ray, seg, cls, skipDistance, shading, PlainPolicy{}, acc, counters, record,
+                   blocks);
 }
 
 #define FOCAL_INST_DVR(T, V)                                                                    \
     template void integrateDvr<T, V>(const FrameKernel<T, V>&, const RayKernel<T>&,             \
                                      const Segment&, const Classifier<T>&, const std::uint8_t*, \
-                                     bool, AccumulatorT<T>&, FrameCounters&, RayRecord&);
+                                     bool, AccumulatorT<T>&, FrameCounters&, RayRecord&,        \
+                                     const PixelBlocks*);
 FOCAL_KERNEL_INSTANTIATE(FOCAL_INST_DVR)
 
 }  // namespace focal::kernel

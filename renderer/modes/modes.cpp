@@ -7,10 +7,11 @@ namespace focal::kernel {
 
 template <typename T, typename V>
 void integrateContext(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, const Segment& seg,
-                      AccumulatorT<T>& acc, FrameCounters& counters, RayRecord& record) {
+                      AccumulatorT<T>& acc, FrameCounters& counters, RayRecord& record,
+                      const PixelBlocks& blocks) {
     switch (fk.ctx.mode) {
         case ContextMode::Boundary:
-            integrateBoundary(fk, ray, seg, acc, counters, record);
+            integrateBoundary(fk, ray, seg, acc, counters, record, blocks);
             return;
         case ContextMode::Dmip:
             integrateDmip(fk, ray, seg, acc, counters, record);
@@ -20,7 +21,7 @@ void integrateContext(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, cons
             return;
         case ContextMode::Dvr:
             integrateDvr(fk, ray, seg, fk.context, fk.contextSkip, fk.ctx.shading, acc, counters,
-                         record);
+                         record, &blocks);
             return;
         case ContextMode::Off:
             return;
@@ -33,7 +34,7 @@ void integrateFocal(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, const 
     switch (fk.foc.mode) {
         case FocalMode::Dvr:
             integrateDvr(fk, ray, seg, fk.focal, fk.focalSkip, fk.foc.shading, acc, counters,
-                         record);
+                         record, nullptr);
             return;
         case FocalMode::Mip:
             integrateMip(fk, ray, seg, acc, counters, record);
@@ -47,7 +48,7 @@ void integrateFocal(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, const 
 #define FOCAL_INST_MODES(T, V)                                                             \
     template void integrateContext<T, V>(const FrameKernel<T, V>&, const RayKernel<T>&,    \
                                          const Segment&, AccumulatorT<T>&, FrameCounters&, \
-                                         RayRecord&);                                      \
+                                         RayRecord&, const PixelBlocks&);                  \
     template void integrateFocal<T, V>(const FrameKernel<T, V>&, const RayKernel<T>&,      \
                                        const Segment&, AccumulatorT<T>&, FrameCounters&,   \
                                        RayRecord&);

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 
+#include "renderer/context_cache.h"
 #include "renderer/modes/segment_context.h"
 
 namespace focal::kernel {
@@ -12,12 +13,21 @@ namespace focal::kernel {
 // Per-ray outputs beyond the colour, for the depth debug view and tests.
 struct RayRecord {
     double firstHitT = kInfinity;  // t where the accumulated alpha first reached 0.5 (or iso hit)
+    // No hit wanted (the image keeps no depth): -inf is never replaced, and a cached context block
+    // is never re-integrated to find one.
+    static RayRecord unwanted() {
+        RayRecord r;
+        r.firstHitT = -kInfinity;
+        return r;
+    }
 };
 
-// Context segment (Front or Back) by ctx.mode: the only switch on ContextMode.
+// Context segment (Front or Back) by ctx.mode: the only switch on ContextMode. blocks: the
+// pixel's ContextBlockCache view (values null: none); `boundary` and `dvr` composite in blocks.
 template <typename T, typename V>
 void integrateContext(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, const Segment& seg,
-                      AccumulatorT<T>& acc, FrameCounters& counters, RayRecord& record);
+                      AccumulatorT<T>& acc, FrameCounters& counters, RayRecord& record,
+                      const PixelBlocks& blocks);
 
 // Focal segment by foc.mode: the only switch on FocalMode.
 template <typename T, typename V>
@@ -32,14 +42,17 @@ RgbaT<T> debugPixel(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, const 
 // ---- the mode integrators (modes/<mode>.cpp) ----
 // Emission-absorption over the cells (METHOD §4) with a region's classifier; skipDistance:
 // per-brick table for skipping (null: no skipping). Used by context `dvr` and focal `dvr`.
+// blocks: null for the focal region, the pixel's view for the context (composite_loop.h).
 template <typename T, typename V>
 void integrateDvr(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, const Segment& seg,
                   const Classifier<T>& cls, const std::uint8_t* skipDistance, bool shading,
-                  AccumulatorT<T>& acc, FrameCounters& counters, RayRecord& record);
+                  AccumulatorT<T>& acc, FrameCounters& counters, RayRecord& record,
+                  const PixelBlocks* blocks);
 // Context `boundary`: Eq. 1 on mask voxels with the silhouette term (METHOD §5).
 template <typename T, typename V>
 void integrateBoundary(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, const Segment& seg,
-                       AccumulatorT<T>& acc, FrameCounters& counters, RayRecord& record);
+                       AccumulatorT<T>& acc, FrameCounters& counters, RayRecord& record,
+                       const PixelBlocks& blocks);
 // Context `dmip`: one depth-cued MIP layer of the contour volume (METHOD §5).
 template <typename T, typename V>
 void integrateDmip(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, const Segment& seg,

@@ -406,19 +406,21 @@ inline bool visitRunChunked(const VoxelSampler<V, T>& field, const RayKernel<T>&
 // cells are those of walkCells with skipRun = (skipDistance[id] != 0).
 //   visitRun(const SegmentCells&, std::int64_t k0, std::int64_t k1) -> bool visits cells k0..k1
 //   (visitCells, or a chunked equivalent) and returns false when the walk stops.
+// This form walks only the cells kFrom..kTo of `cells` (a sub-range of cells.range): the cells
+// themselves, and so every visited sample, are those of the whole walk.
 template <typename T, typename VisitRun>
-inline bool walkVisibleCells(const RayKernel<T>& ray, double a, double b, const BrickGrid* bricks,
+inline bool walkVisibleCells(const RayKernel<T>& ray, const SegmentCells& cells, std::int64_t kFrom,
+                             std::int64_t kTo, const BrickGrid* bricks,
                              const std::uint8_t* skipDistance, FrameCounters& counters,
                              VisitRun&& visitRun) {
-    const SegmentCells cells(ray.lattice, a, b);
-    if (cells.range.empty()) {
+    if (kTo < kFrom) {
         return true;
     }
     if (bricks == nullptr || bricks->empty() || skipDistance == nullptr) {
-        return visitRun(cells, cells.range.first, cells.range.last);
+        return visitRun(cells, kFrom, kTo);
     }
     const BrickWalk<T> walk(*bricks, ray);
-    for (std::int64_t k = cells.range.first; k <= cells.range.last;) {
+    for (std::int64_t k = kFrom; k <= kTo;) {
         const ivec3 bk = walk.brickAt(ray.at(cells.cell(k).mid));
         const int dist = skipDistance[bricks->brickId(bk.x, bk.y, bk.z)];
         std::int64_t kEnd = 0;
@@ -426,12 +428,13 @@ inline bool walkVisibleCells(const RayKernel<T>& ray, double a, double b, const 
             // Consecutive visible bricks make one run (whole chunks for the SIMD sampler),
             // followed by an incremental DDA until the first brick it may skip.
             ++counters.bricksVisited;
-            kEnd = cells.runEnd(k, walk.visibleRunEnd(bk, cells.b, skipDistance, counters));
+            kEnd = std::min(
+                kTo, cells.runEnd(k, walk.visibleRunEnd(bk, cells.b, skipDistance, counters)));
             if (!visitRun(cells, k, kEnd)) {
                 return false;
             }
         } else {
-            kEnd = cells.runEnd(k, walk.exitTime(bk, dist - 1));
+            kEnd = std::min(kTo, cells.runEnd(k, walk.exitTime(bk, dist - 1)));
             // Bricks crossed by the jump: one plus the brick planes between its first and last
             // sample, as the brick-by-brick walk would have counted them.
             const ivec3 be = walk.brickAt(ray.at(cells.cell(kEnd).mid));
@@ -444,6 +447,15 @@ inline bool walkVisibleCells(const RayKernel<T>& ray, double a, double b, const 
         k = kEnd + 1;
     }
     return true;
+}
+
+template <typename T, typename VisitRun>
+inline bool walkVisibleCells(const RayKernel<T>& ray, double a, double b, const BrickGrid* bricks,
+                             const std::uint8_t* skipDistance, FrameCounters& counters,
+                             VisitRun&& visitRun) {
+    const SegmentCells cells(ray.lattice, a, b);
+    return walkVisibleCells(ray, cells, cells.range.first, cells.range.last, bricks, skipDistance,
+                            counters, visitRun);
 }
 
 // Central-difference gradient of f at index point p (one voxel step), in value/mm (A^-T).

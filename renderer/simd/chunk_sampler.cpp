@@ -127,9 +127,17 @@ void classifyScalar(const ChunkRay& ray, const ChunkClassify& c, int i, Samples&
         out.gx[i] = g.x;
         out.gy[i] = g.y;
         out.gz[i] = g.z;
+        const glm::vec3 view(c.viewX, c.viewY, c.viewZ);
         if (c.silhouette) {
-            ap = ap * silhouetteTerm(g, glm::vec3(c.viewX, c.viewY, c.viewZ), c.kn, c.ks,
-                                     static_cast<float>(c.exponent), c.gradEps);
+            ap =
+                ap * silhouetteTerm(g, view, c.kn, c.ks, static_cast<float>(c.exponent), c.gradEps);
+        }
+        if (c.shade) {
+            const glm::vec3 lit = shadeHeadlight(glm::vec3(rgba[0], rgba[1], rgba[2]),
+                                                 headlightCosine(g, view, c.gradEps), c.light);
+            out.red[i] = lit.x;
+            out.green[i] = lit.y;
+            out.blue[i] = lit.z;
         }
     }
     ap = !(ap >= 0.0f) ? 0.0f : (ap > 1.0f ? 1.0f : ap);
@@ -426,16 +434,30 @@ __attribute__((target("avx512f"))) inline void gradientLanes(
     }
 }
 
-// silhouetteTerm lane by lane (powUnit by repeated squaring: the exponent is an integer).
-__attribute__((target("avx512f"))) inline __m512 silhouetteLanes(const ChunkClassify& c,
-                                                                 const __m512 g[3]) {
+// x^e by repeated squaring, as powUnit for an integer exponent.
+__attribute__((target("avx512f"))) inline __m512 powLanes(__m512 x, unsigned e) {
+    __m512 result = _mm512_set1_ps(1.0f);
+    __m512 b = x;
+    for (; e != 0u; e >>= 1u) {
+        if ((e & 1u) != 0u) {
+            result = _mm512_mul_ps(result, b);
+        }
+        b = _mm512_mul_ps(b, b);
+    }
+    return result;
+}
+
+// |g^ . V| clamped to [0, 1] as silhouetteTerm and headlightCosine compute it; `ok`: the lanes
+// with a usable |g| (the others are flat).
+__attribute__((target("avx512f"))) inline __m512 viewCosineLanes(const ChunkClassify& c,
+                                                                 const __m512 g[3], __mmask16& ok) {
     const __m512 zero = _mm512_setzero_ps();
     const __m512 one = _mm512_set1_ps(1.0f);
     const __m512 dot =
         _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(g[0], g[0]), _mm512_mul_ps(g[1], g[1])),
                       _mm512_mul_ps(g[2], g[2]));
     const __m512 len = _mm512_sqrt_ps(dot);
-    const __mmask16 ok = static_cast<__mmask16>(
+    ok = static_cast<__mmask16>(
         _mm512_cmp_ps_mask(len, _mm512_set1_ps(c.gradEps), _CMP_GE_OQ) &
         _mm512_cmp_ps_mask(len, zero, _CMP_GT_OQ) &
         _mm512_cmp_ps_mask(len, _mm512_set1_ps(std::numeric_limits<float>::max()), _CMP_LE_OQ));
@@ -444,16 +466,35 @@ __attribute__((target("avx512f"))) inline __m512 silhouetteLanes(const ChunkClas
                                     _mm512_mul_ps(g[2], _mm512_set1_ps(c.viewZ)));
     __m512 cs = _mm512_abs_ps(_mm512_div_ps(gv, len));
     cs = _mm512_mask_blend_ps(_mm512_cmp_ps_mask(cs, one, _CMP_GT_OQ), cs, one);
-    cs = _mm512_maskz_mov_ps(_mm512_cmp_ps_mask(cs, zero, _CMP_GE_OQ), cs);
-    const __m512 base = _mm512_sub_ps(one, cs);
-    __m512 result = one;
-    __m512 b = base;
-    for (auto e = static_cast<unsigned>(c.exponent); e != 0u; e >>= 1u) {
-        if ((e & 1u) != 0u) {
-            result = _mm512_mul_ps(result, b);
-        }
-        b = _mm512_mul_ps(b, b);
+    return _mm512_maskz_mov_ps(_mm512_cmp_ps_mask(cs, zero, _CMP_GE_OQ), cs);
+}
+
+// shadeHeadlight(rgb, headlightCosine(g, view, gradEps), light) lane by lane.
+__attribute__((target("avx512f"))) inline void shadeLanes(const ChunkClassify& c, const __m512 g[3],
+                                                          __m512 rgb[3]) {
+    const __m512 zero = _mm512_setzero_ps();
+    const __m512 one = _mm512_set1_ps(1.0f);
+    __mmask16 ok = 0;
+    const __m512 cosine = viewCosineLanes(c, g, ok);
+    const __m512 cs = _mm512_mask_blend_ps(ok, one, cosine);  // flat: 1, as headlightCosine
+    const __m512 spec = _mm512_mul_ps(_mm512_set1_ps(c.light.specular),
+                                      powLanes(cs, static_cast<unsigned>(c.light.shininess)));
+    const __m512 lit = _mm512_add_ps(_mm512_set1_ps(c.light.ambient),
+                                     _mm512_mul_ps(_mm512_set1_ps(c.light.diffuse), cs));
+    for (int ch = 0; ch < 3; ++ch) {
+        __m512 x = _mm512_add_ps(_mm512_mul_ps(rgb[ch], lit), spec);
+        x = _mm512_maskz_mov_ps(_mm512_cmp_ps_mask(x, zero, _CMP_GE_OQ), x);  // NaN -> 0
+        rgb[ch] = _mm512_mask_blend_ps(_mm512_cmp_ps_mask(x, one, _CMP_GT_OQ), x, one);
     }
+}
+
+// silhouetteTerm lane by lane (powUnit by repeated squaring: the exponent is an integer).
+__attribute__((target("avx512f"))) inline __m512 silhouetteLanes(const ChunkClassify& c,
+                                                                 const __m512 g[3]) {
+    __mmask16 ok = 0;
+    const __m512 cs = viewCosineLanes(c, g, ok);
+    const __m512 result =
+        powLanes(_mm512_sub_ps(_mm512_set1_ps(1.0f), cs), static_cast<unsigned>(c.exponent));
     const __m512 s =
         _mm512_add_ps(_mm512_set1_ps(c.kn), _mm512_mul_ps(_mm512_set1_ps(c.ks), result));
     return _mm512_mask_blend_ps(ok, _mm512_set1_ps(c.kn), s);
@@ -527,6 +568,14 @@ __attribute__((target("avx512f"))) __mmask16 classifyLanes(const ChunkClassify& 
         _mm512_storeu_ps(out.gz + at, g[2]);
         if (c.silhouette) {
             ap = _mm512_mul_ps(ap, silhouetteLanes(c, g));
+        }
+        if (c.shade) {
+            // Only the visible lanes, as the scalar twin (which returns before it shades).
+            __m512 lit[3] = {rgba[0], rgba[1], rgba[2]};
+            shadeLanes(c, g, lit);
+            _mm512_storeu_ps(out.red + at, _mm512_mask_blend_ps(visible, rgba[0], lit[0]));
+            _mm512_storeu_ps(out.green + at, _mm512_mask_blend_ps(visible, rgba[1], lit[1]));
+            _mm512_storeu_ps(out.blue + at, _mm512_mask_blend_ps(visible, rgba[2], lit[2]));
         }
     }
     const __m512 one = _mm512_set1_ps(1.0f);
@@ -821,6 +870,11 @@ void sampleRun(const ChunkRay& ray, std::int64_t k0, int count, float valueLo, f
     }
 #endif
     sampleRunScalar(ray, k0, count, valueLo, valueHi, classify, out);
+}
+
+bool shadingInLanes(const LightingSettings& light) {
+    const float n = light.shininess;
+    return n >= 0.0f && n <= 64.0f && n == std::floor(n);
 }
 
 bool chunkSimdAvailable() {

@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "renderer/render_settings.h"
 #include "renderer/transfer_function.h"
 
 namespace focal::kernel {
@@ -49,7 +50,14 @@ struct ChunkClassify {
     float viewX = 0.0f, viewY = 0.0f, viewZ = 1.0f;
     float kn = 1.0f, ks = 0.0f, gradEps = 0.0f;
     int exponent = 0;  // 0 ... 64
+    // The Blinn-Phong headlight of the cell loop (shadeHeadlight(rgb, headlightCosine(g, view,
+    // gradEps), light)) applied to red, green, blue; needs the gradient and an integer shininess
+    // in [0, 64] (shadingInLanes).
+    bool shade = false;
+    LightingSettings light;
 };
+// Whether the lanes can shade with these settings (the exponent by repeated squaring).
+bool shadingInLanes(const LightingSettings& light);
 
 // candidates: bit i set when valueLo <= value_i <= valueHi (a NaN value is never a candidate) and
 // the mask, if given, is set at p_i, so

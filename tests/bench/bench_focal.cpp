@@ -151,9 +151,18 @@ void bmContextOff(benchmark::State& state) {
 }
 
 // 50 scripted 5-px moves of a 100-px sphere over boundary context: each iteration recasts the
-// old and the new footprint into the previous full-quality image (an incremental frame).
+// old and the new footprint into the previous full-quality image (an incremental frame). Arg 1:
+// with the workbench's ContextBlockCache (the context blocks no focal interval cuts are merged
+// from it), 0: without (every recast ray re-integrates its whole context).
 void bmIncrementalMove(benchmark::State& state) {
     const Setup& s = setup();
+    ContextBlockCache cache;
+    ContextBlockCache* cachePtr = state.range(0) != 0 ? &cache : nullptr;
+    auto inputs = [&](const FocalShape* shape) {
+        RenderInputs in = s.inputs(shape);
+        in.contextCache = cachePtr;
+        return in;
+    };
     const RenderSettings settings = workbenchDefaults();  // boundary context, default step
     const CameraFrame cf = cameraFrame(s.camera, kSize, kSize);
     const double stepMm = 5.0 * s.mmPerPixelAtCentre;
@@ -169,8 +178,9 @@ void bmIncrementalMove(benchmark::State& state) {
     Image img(kSize, kSize);
     FrameStats st;
     FocalShape previous = s.sphere(100.0, offsets[0]);
-    r.render(s.inputs(&previous), settings, img, st);
+    r.render(inputs(&previous), settings, img, st);
     const std::uint64_t fullRays = st.counters.raysCast;
+    std::vector<double> cached;
     std::vector<double> ms;
     std::vector<double> rays;
     std::size_t k = 1;
@@ -178,7 +188,8 @@ void bmIncrementalMove(benchmark::State& state) {
     for (auto _ : state) {
         const FocalShape next = s.sphere(100.0, offsets[k % offsets.size()]);
         ++k;
-        r.recastFocal(s.inputs(&next), settings, &previous, img, st);
+        r.recastFocal(inputs(&next), settings, &previous, img, st);
+        cached.push_back(static_cast<double>(st.counters.contextBlocksCached));
         state.SetIterationTime(st.frameMs * 1e-3);
         ms.push_back(st.frameMs);
         rays.push_back(static_cast<double>(st.counters.raysCast));
@@ -186,26 +197,33 @@ void bmIncrementalMove(benchmark::State& state) {
     }
     report(state, ms, cpu0, st, static_cast<std::uint64_t>(median(rays)));
     state.counters["full_frame_rays"] = static_cast<double>(fullRays);
+    state.counters["blocks_cached"] = median(cached);
+    state.counters["cache_MiB"] = static_cast<double>(cache.memoryBytes()) / (1024.0 * 1024.0);
     state.counters["move_px"] = 5.0;
     state.SetLabel(s.volumeName);
 }
 
-// A full boundary context + focal dvr frame with the 100-px sphere.
+// A full boundary context + focal dvr frame with the 100-px sphere; Arg 1: filling the
+// workbench's ContextBlockCache as it goes (its cost on a full frame), 0: without.
 void bmFullFrame(benchmark::State& state) {
     const Setup& s = setup();
     const FocalShape shape = s.sphere(100.0);
     const RenderSettings settings = workbenchDefaults();
+    ContextBlockCache cache;
+    RenderInputs in = s.inputs(&shape);
+    in.contextCache = state.range(0) != 0 ? &cache : nullptr;
     CpuRenderer r;
     Image img(kSize, kSize);
     FrameStats st;
     std::vector<double> ms;
     const double cpu0 = cpuMs();
     for (auto _ : state) {
-        r.render(s.inputs(&shape), settings, img, st);
+        r.render(in, settings, img, st);
         state.SetIterationTime(st.frameMs * 1e-3);
         ms.push_back(st.frameMs);
     }
     report(state, ms, cpu0, st, st.counters.raysCast);
+    state.counters["cache_MiB"] = static_cast<double>(cache.memoryBytes()) / (1024.0 * 1024.0);
     state.SetLabel(s.volumeName);
 }
 
@@ -218,12 +236,16 @@ BENCHMARK(bmContextOff)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(500);
 BENCHMARK(bmIncrementalMove)
-    ->Name("focal/boundary_move_5px_sphere_100px_incremental")
+    ->Name("focal/boundary_move_5px_sphere_100px_incremental_cache")
+    ->Arg(0)
+    ->Arg(1)
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond)
     ->Iterations(50);
 BENCHMARK(bmFullFrame)
-    ->Name("focal/boundary_full_frame_sphere_100px")
+    ->Name("focal/boundary_full_frame_sphere_100px_cache")
+    ->Arg(0)
+    ->Arg(1)
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond)
     ->Iterations(5);

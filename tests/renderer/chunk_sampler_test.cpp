@@ -168,6 +168,8 @@ TEST(ChunkSampler, SimdEqualsScalarForValuesClassificationAndMask) {
             c.gradEps = s.features->epsilon();
             c.exponent = trial % 9;
             c.silhouette = trial % 5 != 0;  // else the gradient only, for shading
+            c.shade = trial % 4 != 0;       // the headlight in the lanes, exponents 0 ... 48
+            c.light.shininess = static_cast<float>(16 * (trial % 4));
         }
         const int count = 1 + trial % kChunkCells;
         const std::int64_t k0 = std::uniform_int_distribution<std::int64_t>(-20, 300)(rng);
@@ -248,6 +250,8 @@ TEST(ChunkSampler, PackedRunsEqualTheChunksCandidateByCandidate) {
             c.gradEps = s.features->epsilon();
             c.exponent = trial % 7;
             c.silhouette = trial % 5 != 0;
+            c.shade = trial % 4 != 1;
+            c.light.shininess = static_cast<float>(1 + 21 * (trial % 4));
         }
         const int count = 1 + (trial * 7) % kernel::kRunCells;
         const std::int64_t k0 = std::uniform_int_distribution<std::int64_t>(-20, 300)(rng);

@@ -160,11 +160,18 @@ std::vector<std::pair<std::string, std::function<void(FocalState&)>>> script(con
     };
 }
 
-void runScript(ContextMode mode) {
+// cache: the recasts (and the first full frame) keep a ContextBlockCache, as the workbench does;
+// the full frames they are compared with render without one.
+// contextTf: another context TF (null: the scene's). Returns the cells the full frames terminated.
+std::uint64_t runScript(ContextMode mode, bool cache = false,
+                        FrontTreatment front = FrontTreatment::Auto,
+                        const TransferFunction* contextTf = nullptr) {
     const Scene& sc = phantomScene();
     CpuRenderer r;
     RenderSettings base;
     base.context.mode = mode;
+    base.context.front = front;
+    ContextBlockCache blockCache;
     FocalState st{
         FocalShape(
             Pose{sc.volume->centreWorld() + dvec3(-10.0, 0.0, 8.0), {1, 0, 0, 0}, dvec3(55.0)},
@@ -179,11 +186,21 @@ void runScript(ContextMode mode) {
         RenderInputs in = sc.inputs();
         in.focalShape = &f.shape;
         in.focalTf = &f.tf;
+        if (contextTf != nullptr) {
+            in.contextTf = contextTf;
+        }
+        return in;
+    };
+    auto cachedInputsOf = [&](const FocalState& f) {
+        RenderInputs in = inputsOf(f);
+        in.contextCache = cache ? &blockCache : nullptr;
         return in;
     };
     Image incremental(kSize, kSize, true);
     FrameStats stats;
-    r.render(inputsOf(st), settingsOf(st), incremental, stats);
+    r.render(cachedInputsOf(st), settingsOf(st), incremental, stats);
+    std::uint64_t blocksCached = 0;
+    std::uint64_t terminated = 0;
     int steps = 0;
     std::uint64_t fullRays = 0;
     std::uint64_t recastRays = 0;
@@ -192,13 +209,15 @@ void runScript(ContextMode mode) {
         edit(st);
         const RenderSettings s = settingsOf(st);
         const RenderInputs in = inputsOf(st);
+        const RenderInputs cachedIn = cachedInputsOf(st);
         const FocalShape* previous = CpuRenderer::activeShape(inputsOf(before), settingsOf(before));
         FrameStats inc;
         {
             // The recast on one thread, the full frame on many: determinism across both.
             tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
-            r.recastFocal(in, s, previous, incremental, inc);
+            r.recastFocal(cachedIn, s, previous, incremental, inc);
         }
+        blocksCached += inc.counters.contextBlocksCached;
         Image full(kSize, kSize, true);
         FrameStats fs;
         r.render(in, s, full, fs);
@@ -209,6 +228,7 @@ void runScript(ContextMode mode) {
         EXPECT_LE(inc.counters.raysCast, u.pixels + u.perimeter) << what;
         EXPECT_LE(inc.pixels, u.pixels + u.perimeter) << what;
         fullRays += fs.counters.raysCast;
+        terminated += fs.counters.cellsTerminated;
         recastRays += inc.counters.raysCast;
         ++steps;
     }
@@ -219,6 +239,15 @@ void runScript(ContextMode mode) {
         EXPECT_LT(recastRays * 2, fullRays) << toString(mode);
     }
     EXPECT_GT(recastRays, 0u);
+    if (!cache) {
+        EXPECT_EQ(blocksCached, 0u);
+    } else if (mode == ContextMode::Boundary || mode == ContextMode::Dvr) {
+        // The recasts merged context blocks from the cache instead of re-integrating them.
+        EXPECT_GT(blocksCached, 0u) << toString(mode);
+        EXPECT_TRUE(blockCache.valid());
+        EXPECT_GT(blockCache.blockCount(), 0u);
+    }
+    return terminated;
 }
 
 TEST(IncrementalRecast, EqualsFullRenderBoundary) {
@@ -235,6 +264,30 @@ TEST(IncrementalRecast, EqualsFullRenderDvr) {
 }
 TEST(IncrementalRecast, EqualsFullRenderContextOff) {
     runScript(ContextMode::Off);
+}
+// With the workbench's context block cache: the same bits, far fewer context cells.
+TEST(IncrementalRecast, WithContextCacheEqualsFullRenderBoundary) {
+    runScript(ContextMode::Boundary, true);
+}
+TEST(IncrementalRecast, WithContextCacheEqualsFullRenderDvr) {
+    runScript(ContextMode::Dvr, true);
+}
+TEST(IncrementalRecast, WithContextCacheEqualsFullRenderGhostAndCutFronts) {
+    runScript(ContextMode::Boundary, true, FrontTreatment::Ghost);
+    runScript(ContextMode::Dvr, true, FrontTreatment::Cut);
+}
+// Rays that terminate inside the context, in front of and behind the focal region: cached blocks
+// in which the ray would stop (or reach alpha 1/2, the depth) are integrated, not merged.
+TEST(IncrementalRecast, WithContextCacheEqualsFullRenderWhereRaysTerminate) {
+    TransferFunction opaque = phantomScene().contextTf;
+    for (TfPoint& p : opaque.points) {
+        p.alpha = std::min(1.0f, 25.0f * p.alpha);
+    }
+    EXPECT_GT(runScript(ContextMode::Dvr, true, FrontTreatment::Auto, &opaque), 0u);
+    EXPECT_GT(runScript(ContextMode::Boundary, true, FrontTreatment::Ghost, &opaque), 0u);
+}
+TEST(IncrementalRecast, WithContextCacheEqualsFullRenderIso) {
+    runScript(ContextMode::Iso, true);  // a mode that keeps no blocks: the cache is not used
 }
 
 TEST(IncrementalRecast, MaskedRenderWritesOnlyMaskPixels) {
@@ -276,6 +329,68 @@ TEST(IncrementalRecast, MaskedRenderWritesOnlyMaskPixels) {
     r.render(in, s, PixelMask{}, img, ms);
     EXPECT_TRUE(test::bitIdentical(untouched, img));
     EXPECT_EQ(ms.counters.raysCast, 0u);
+}
+
+// A cache is used only by frames of its key (camera, size, context, sampling, volume, features,
+// context TF), and a frame that does not fit maxBlocks keeps none; the pictures never change.
+TEST(IncrementalRecast, ContextCacheOnlyServesItsOwnKey) {
+    const Scene& sc = phantomScene();
+    CpuRenderer r;
+    const FocalShape sphere(Pose{sc.volume->centreWorld(), {1, 0, 0, 0}, dvec3(50.0)}, Sphere{});
+    const PixelMask mask = focalFootprint(&sphere, sc.camera, kSize, kSize);
+    RenderSettings s;
+    ContextBlockCache cache;
+    RenderInputs in = sc.inputs();
+    in.focalShape = &sphere;
+    in.contextCache = &cache;
+    Image img(kSize, kSize);
+    FrameStats st;
+    r.render(in, s, img, st);
+    ASSERT_TRUE(cache.valid());
+    EXPECT_EQ(cache.key().contextTfHash, transferFunctionHash(*in.contextTf));
+    auto maskedBlocks = [&](const RenderInputs& i, const RenderSettings& rs) {
+        Image masked(kSize, kSize);
+        FrameStats ms;
+        r.render(i, rs, mask, masked, ms);
+        RenderInputs plain = i;
+        plain.contextCache = nullptr;
+        Image full(kSize, kSize);
+        FrameStats fs;
+        r.render(plain, rs, full, fs);
+        for (int y = 0; y < kSize; ++y) {
+            for (int x = 0; x < kSize; ++x) {
+                if (mask.test(x, y)) {
+                    EXPECT_EQ(std::memcmp(&masked.at(x, y), &full.at(x, y), sizeof(vec4)), 0);
+                }
+            }
+        }
+        return ms.counters.contextBlocksCached;
+    };
+    EXPECT_GT(maskedBlocks(in, s), 0u);
+    RenderSettings kn = s;
+    kn.context.boundary.kn = 0.6f;
+    EXPECT_EQ(maskedBlocks(in, kn), 0u);
+    RenderSettings step = s;
+    step.sampling.stepMm = 0.7f;
+    EXPECT_EQ(maskedBlocks(in, step), 0u);
+    TransferFunction tf = *in.contextTf;
+    tf.points.back().alpha *= 0.5f;
+    RenderInputs otherTf = in;
+    otherTf.contextTf = &tf;
+    EXPECT_EQ(maskedBlocks(otherTf, s), 0u);
+    Camera moved = sc.camera;
+    moved.eyeMm.x += 1.0;
+    RenderInputs otherCamera = in;
+    otherCamera.camera = &moved;
+    EXPECT_EQ(maskedBlocks(otherCamera, s), 0u);
+    EXPECT_GT(maskedBlocks(in, s), 0u);  // still there for its own key
+
+    ContextBlockCache tiny(10);  // far fewer blocks than the frame has
+    in.contextCache = &tiny;
+    r.render(in, s, img, st);
+    EXPECT_FALSE(tiny.valid());
+    EXPECT_EQ(tiny.blockCount(), 0u);
+    EXPECT_EQ(maskedBlocks(in, s), 0u);
 }
 
 // The footprint is the renderer's per-pixel test: equal to brute force, including past the image

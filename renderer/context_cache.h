@@ -1,0 +1,115 @@
+// ContextBlockCache: the context's premultiplied RGBA per pixel and per aligned block of lattice
+// cells, kept between frames so that recastFocal() re-integrates only the context blocks a focal
+// move cuts or uncovers (METHOD §6 segments composite front to back; §7 recast only what changed).
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <vector>
+
+#include "renderer/camera.h"
+#include "renderer/render_settings.h"
+
+namespace focal {
+
+struct TransferFunction;
+
+// Cells k of a ray's lattice with floor(k / kContextBlockCells) = j form block j. `boundary` and
+// `dvr` context segments composite each block from (C, T) = (0, 1) and merge it into the ray
+// (C += T C_j, T *= T_j), so a block wholly inside a context segment has one value whatever the
+// focal shape: that value is what the cache keeps. 64 cells: one packed SIMD run.
+inline constexpr int kContextBlockShift = 6;
+inline constexpr std::int64_t kContextBlockCells = std::int64_t{1} << kContextBlockShift;
+inline std::int64_t contextBlockOf(std::int64_t cell) {
+    return cell >> kContextBlockShift;  // arithmetic shift: floor division for k < 0 too
+}
+
+// One block's composite; t < 0 marks "not known" (never computed, or cut by a focal interval).
+struct ContextBlockValue {
+    float r = 0.0f;
+    float g = 0.0f;
+    float b = 0.0f;
+    float t = -1.0f;
+    bool known() const { return t >= 0.0f; }
+};
+
+// The blocks of one pixel's ray: values[j - firstBlock] for j in [firstBlock, firstBlock + count).
+// rayA / rayB: the ray's context domain [max(box.t0, 0), box.t1) in mm, for the "uncut" test.
+struct PixelBlocks {
+    ContextBlockValue* values = nullptr;  // null: no cache for this pixel
+    std::int64_t firstBlock = 0;
+    std::int64_t count = 0;
+    double rayA = 0.0;
+    double rayB = 0.0;
+    bool read = false;  // known values may be merged instead of re-integrated
+};
+
+// What a cache's values depend on besides the focal region; equal keys = reusable values.
+struct ContextCacheKey {
+    int width = 0;
+    int height = 0;
+    Camera camera;
+    SamplingSettings sampling;
+    double stepMm = 0.0;  // the resolved h
+    ContextSettings context;
+    LightingSettings lighting;
+    const void* volume = nullptr;
+    const void* features = nullptr;
+    const void* labels = nullptr;
+    std::uint64_t contextTfHash = 0;
+    bool operator==(const ContextCacheKey&) const = default;
+};
+
+// FNV-1a of everything a TF's classification reads (points, objects, outside, h_ref; not names).
+std::uint64_t transferFunctionHash(const TransferFunction& tf);
+
+// Owned by the caller (the workbench's render service, the bench) and passed in RenderInputs:
+// a whole-image render fills it, a masked render (recastFocal) reads and updates it. Only the
+// float path uses it; values are bit-exact copies, so results never depend on it.
+class ContextBlockCache {
+public:
+    // Above this many blocks (16 bytes each) a frame keeps no cache: 512 MiB. A 512^2 liver view
+    // at boundary's default step keeps 3.9 M (63 MiB); a 1024^2 one about four times as many.
+    static constexpr std::uint64_t kDefaultMaxBlocks = std::uint64_t{32} << 20;
+    explicit ContextBlockCache(std::uint64_t maxBlocks = kDefaultMaxBlocks)
+        : m_maxBlocks(maxBlocks) {}
+
+    struct PixelSpan {
+        std::int64_t firstBlock = 0;
+        std::uint32_t offset = 0;
+        std::uint32_t count = 0;  // 0: this pixel has no blocks kept
+    };
+    // One tile of the renderer's tile grid (tileSize^2 pixels, row-major).
+    struct Tile {
+        std::vector<PixelSpan> spans;
+        std::vector<ContextBlockValue> values;
+    };
+
+    // Forget everything (e.g. when memory is wanted back).
+    void clear();
+    bool valid() const { return m_valid; }
+    const ContextCacheKey& key() const { return m_key; }
+    std::uint64_t blockCount() const;
+    std::uint64_t memoryBytes() const;
+
+    // Renderer side: a full render starts a cache for `key` over a tilesX x tilesY grid...
+    void begin(const ContextCacheKey& key, int tilesX, int tilesY, int tileSize);
+    // Room for n more blocks of one pixel (thread-safe); false once the frame passed maxBlocks,
+    // which makes finish() drop the cache (memory stays bounded for tiny steps).
+    bool reserve(std::uint64_t n);
+    // ... and ends it; false (and a cleared cache) when it did not fit.
+    bool finish();
+    Tile& tile(int index) { return m_tiles[static_cast<std::size_t>(index)]; }
+    int tileSize() const { return m_tileSize; }
+
+private:
+    std::uint64_t m_maxBlocks;
+    ContextCacheKey m_key;
+    std::vector<Tile> m_tiles;
+    int m_tileSize = 0;
+    bool m_valid = false;
+    std::atomic<std::uint64_t> m_reserved{0};
+    std::atomic<bool> m_overflow{false};
+};
+
+}  // namespace focal

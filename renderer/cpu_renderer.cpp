@@ -111,8 +111,11 @@ void buildVisibility(FrameSetup& f) {
         const BrickInfo& b = g.brick(id);
         // A brick with no finite voxel classifies every sample as transparent (NaN -> alpha 0).
         const bool finite = brickHasFinite(b);
-        const bool ctx = finite && !f.contextLut->transparentOver(b.minValue, b.maxValue) &&
-                         (!needMask || b.anyMask);
+        // iso sees the bricks whose range may hold v; its walk crosses the others by their side.
+        const bool ctx = mode == ContextMode::Iso
+                             ? kernel::isoBrickClass(b, f.s.context.iso.valueHu) == 0
+                             : finite && !f.contextLut->transparentOver(b.minValue, b.maxValue) &&
+                                   (!needMask || b.anyMask);
         const bool foc = finite && !f.focalLut->transparentOver(b.minValue, b.maxValue);
         f.contextVisible[static_cast<std::size_t>(id)] = ctx ? 1 : 0;
         f.focalVisible[static_cast<std::size_t>(id)] = foc ? 1 : 0;

@@ -311,6 +311,17 @@ inline void compositeCellsIn(const FrameKernel<T, V>& fk, const RayKernel<T>& ra
                     const int n = static_cast<int>(std::min<std::int64_t>(runCells, i1 - k + 1));
                     sampleRun(cr, k, n, hullLo, hullHi, classifyIn, s);
                     // Cells outside the hull classify to alpha 0 and add nothing: not in s.
+                    // Blocks: opened once when all candidates of the run lie in one of them.
+                    const bool oneBlock =
+                        !kBlocked || s.count == 0 ||
+                        contextBlockOf(k + s.cell[0]) == contextBlockOf(k + s.cell[s.count - 1]);
+                    if (kBlocked && oneBlock && s.count > 0 &&
+                        !blockRun->open(contextBlockOf(k + s.cell[0]), block)) {
+                        counters.cellsSampled += static_cast<std::uint64_t>(s.cell[0] + 1);
+                        counters.cellsTerminated +=
+                            static_cast<std::uint64_t>(cells.range.last - (k + s.cell[0]));
+                        return false;
+                    }
                     for (int slot = 0; slot < s.count; ++slot) {
                         const int i = s.cell[slot];
                         const Vec3<T> p(s.px[slot], s.py[slot], s.pz[slot]);
@@ -318,7 +329,7 @@ inline void compositeCellsIn(const FrameKernel<T, V>& fk, const RayKernel<T>& ra
                         const bool classified =
                             classifyIn != nullptr && ((s.exact >> slot) & 1u) == 0;
                         bool go = true;
-                        if (kBlocked && !blockRun->open(contextBlockOf(k + i), block)) {
+                        if (!oneBlock && !blockRun->open(contextBlockOf(k + i), block)) {
                             go = false;
                         } else if (!classified) {
                             go = body(c, p, [&] { return cls(s.value[slot], p); });

@@ -155,6 +155,21 @@ struct RayKernel {
     double depth(double t) const { return clampOrLo(depthOffset + t * depthRate, 0.0, 1.0); }
 };
 
+// iso's skip rule for a brick (METHOD §7) and value v: 0 sampled, 1 every sample below v, 2 every
+// sample above v. A NaN sample (a NaN voxel, or 0 * Inf in the lerp next to an Inf voxel) is below
+// v, so only a brick of finite voxels may be wholly above. Two touching bricks share apron voxels,
+// so two skipped ones that touch have the same class: a cube of skipped bricks has one side.
+template <typename T>
+inline int isoBrickClass(const BrickInfo& b, T v) {
+    if (!(b.minValue <= b.maxValue)) {
+        return 0;
+    }
+    if (b.maxValue < v) {
+        return 1;
+    }
+    return b.minValue > v && b.allFinite ? 2 : 0;
+}
+
 // Which brick a sample lies in and when the ray leaves a cube of bricks, in the ray's t (mm).
 // Brick of a sample: floor((x + 0.5) / B) clamped, as BrickGrid::brickOf with a reciprocal
 // multiply; exit planes B·c - 0.5. Run ends found this way are exact only to rounding, which is
@@ -175,8 +190,10 @@ struct BrickWalk {
           last(g.brickCounts() - ivec3(1)),
           brickSize(static_cast<double>(g.brickSize())) {}
 
+    // floor(c) clamped to [0, lastC]; the conversion truncates, which is floor for c >= 0, and a
+    // libm-free floor is a long sequence without SSE4.1 (several per run of the walk).
     static int coord(float x, float invB, int lastC) {
-        const float c = std::floor((x + 0.5f) * invB);
+        const float c = (x + 0.5f) * invB;
         return !(c >= 0.0f) ? 0 : (c >= static_cast<float>(lastC) ? lastC : static_cast<int>(c));
     }
     ivec3 brickAt(const Vec3<T>& p) const {
@@ -198,7 +215,9 @@ struct BrickWalk {
                 continue;
             }
             const double plane = brickSize * static_cast<double>(c) - 0.5;
-            tExit = std::fmin(tExit, (plane - static_cast<double>(ray.oIdx[a])) * inv);
+            // A compare, not fmin (a libm call without fast-math); tExit is never NaN.
+            const double t = (plane - static_cast<double>(ray.oIdx[a])) * inv;
+            tExit = t < tExit ? t : tExit;
         }
         return tExit;
     }

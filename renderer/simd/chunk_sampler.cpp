@@ -697,6 +697,27 @@ __attribute__((target("avx512f"))) void sampleAvx512(const ChunkRay& r, std::int
     }
 }
 
+__attribute__((target("avx512f"))) void samplePointsAvx512(const ChunkRay& r, const float* px,
+                                                           const float* py, const float* pz,
+                                                           int count, float* value) {
+    const __mmask16 live = liveLanes(count);
+    const CornerLanes cl =
+        cornerLanes(r, _mm512_maskz_loadu_ps(live, px), _mm512_maskz_loadu_ps(live, py),
+                    _mm512_maskz_loadu_ps(live, pz));
+    _mm512_mask_storeu_ps(value, live, valueLanes(r, cl, live));
+}
+
+__attribute__((target("avx512f"))) void sampleAlongAvx512(const ChunkRay& r, const double* t,
+                                                          int count, float* value) {
+    const __mmask16 live = liveLanes(count);
+    const __m512d tLo = _mm512_maskz_loadu_pd(static_cast<__mmask8>(live), t);
+    const __m512d tHi = _mm512_maskz_loadu_pd(static_cast<__mmask8>(live >> 8), t + 8);
+    const CornerLanes cl =
+        cornerLanes(r, positionAxis(tLo, tHi, r.ox, r.dx), positionAxis(tLo, tHi, r.oy, r.dy),
+                    positionAxis(tLo, tHi, r.oz, r.dz));
+    _mm512_mask_storeu_ps(value, live, valueLanes(r, cl, live));
+}
+
 // sampleRun: three packing stages so that each gather works on up to 16 useful lanes.
 //   A: positions of every cell, the hard mask; the cells that pass are packed.
 //   B: values of the packed cells; the candidates (hull test) are packed again, into `out`.
@@ -875,6 +896,35 @@ void sampleRun(const ChunkRay& ray, std::int64_t k0, int count, float valueLo, f
 bool shadingInLanes(const LightingSettings& light) {
     const float n = light.shininess;
     return n >= 0.0f && n <= 64.0f && n == std::floor(n);
+}
+
+void samplePoints(const ChunkRay& ray, const float* px, const float* py, const float* pz, int count,
+                  float* value) {
+#ifdef FOCAL_HAVE_AVX512_PATH
+    if (chunkSimdFits(ray, 0, nullptr) && g_simdEnabled.load(std::memory_order_relaxed)) {
+        samplePointsAvx512(ray, px, py, pz, count, value);
+        return;
+    }
+#endif
+    for (int i = 0; i < count; ++i) {
+        const float p[3] = {px[i], py[i], pz[i]};
+        value[i] = valueScalar(ray, p);
+    }
+}
+
+void sampleAlong(const ChunkRay& ray, const double* t, int count, float* value) {
+#ifdef FOCAL_HAVE_AVX512_PATH
+    if (chunkSimdFits(ray, 0, nullptr) && g_simdEnabled.load(std::memory_order_relaxed)) {
+        sampleAlongAvx512(ray, t, count, value);
+        return;
+    }
+#endif
+    for (int i = 0; i < count; ++i) {
+        const float p[3] = {static_cast<float>(ray.ox + t[i] * ray.dx),
+                            static_cast<float>(ray.oy + t[i] * ray.dy),
+                            static_cast<float>(ray.oz + t[i] * ray.dz)};
+        value[i] = valueScalar(ray, p);
+    }
 }
 
 bool chunkSimdAvailable() {

@@ -110,6 +110,17 @@ struct RunSamples {
 void sampleRun(const ChunkRay& ray, std::int64_t k0, int count, float valueLo, float valueHi,
                const ChunkClassify* classify, RunSamples& out);
 
+// value_i = f(p_i) at given index-space points for i < count (1 ... kChunkCells), bit for bit as
+// VoxelSampler<int16_t, float>; the ray's origin, direction, lattice and mask are not read. For
+// scalar probes that come in batches (iso's bisection, central differences).
+void samplePoints(const ChunkRay& ray, const float* px, const float* py, const float* pz, int count,
+                  float* value);
+
+// value_i = f(p_i) with p_i = float(o + t_i d) (double, one rounding, as RayKernel::at) for
+// i < count (1 ... kChunkCells), bit for bit as VoxelSampler; for probes off the lattice (iso's
+// bisection).
+void sampleAlong(const ChunkRay& ray, const double* t, int count, float* value);
+
 // Whether sampleChunk and sampleRun run the AVX-512 code; tests and the bench switch it off to
 // compare.
 bool chunkSimdAvailable();

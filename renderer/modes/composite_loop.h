@@ -303,9 +303,11 @@ inline void compositeCellsIn(const FrameKernel<T, V>& fk, const RayKernel<T>& ra
                         classify.gradEps = static_cast<float>(fk.gradEps);
                     }
                 }
-                // Runs of up to 64 cells when a hard mask thins them (packed gathers pay off);
-                // 16 otherwise, so a terminating ray wastes at most one chunk of samples.
-                const int runCells = cr.mask != nullptr ? kRunCells : kChunkCells;
+                // Runs of up to 64 cells: the hard mask and the TF hull thin them, and packing
+                // the survivors 16 to a vector pays for the cells a terminating ray samples past
+                // its end (at most one run): the anchor frame 6 % faster than 16-cell runs,
+                // context off 22 % (docs/RENDERING.md, fourth round).
+                const int runCells = kRunCells;
                 RunSamples s;
                 for (std::int64_t k = i0; k <= i1; k += runCells) {
                     const int n = static_cast<int>(std::min<std::int64_t>(runCells, i1 - k + 1));

@@ -744,6 +744,33 @@ StressCheck StressChecker::check(const StressScene& sc) {
         if (s.debug != DebugView::SamplesPerPixel && s.debug != DebugView::BrickOccupancy) {
             checkSame(primary, noSkip, "skipping on vs off (" + many + ") differ", out);
         }
+        if (shape && s.focal.enabled && !shape->isEmpty()) {
+            // The workbench's focal move: a frame with the shape moved by a tenth of its size,
+            // filling a context block cache, then recastFocal to this shape with that cache:
+            // bit for bit the full frame (METHOD §7).
+            FocalShape moved = *shape;
+            Pose pose = moved.pose();
+            pose.centreMm += 0.1 * pose.sizeMm + dvec3(0.5);
+            moved.setPose(pose);
+            RenderSettings rs = s;
+            rs.skip.bricks = true;
+            ContextBlockCache cache;
+            RenderInputs ri = in;
+            ri.bricks = !bricks.empty() ? &bricks : nullptr;
+            ri.contextCache = &cache;
+            Image recast(w, h);
+            FrameStats stats;
+            m_many.execute([&] {
+                ri.focalShape = &moved;
+                renderer.render(ri, rs, recast, stats);
+                const FocalShape* previous = CpuRenderer::activeShape(ri, rs);
+                ri.focalShape = &*shape;
+                renderer.recastFocal(ri, rs, previous, recast, stats);
+            });
+            out.renders += 2;
+            checkSame(recast, oneThread, "recast with the context cache vs the full frame differ",
+                      out);
+        }
         if (sc.checkReference) {
             const Image ref = renderWith(m_many, false, true);
             checkPixels(ref, "reference mode, " + many, out);

@@ -36,16 +36,15 @@ public:
                       seg.opacityFactor == 1.0f) {}
 
     // Before cells of block j are composited into `block`: merges the open block when j is a new
-    // one; false when that terminated the ray.
-    bool open(std::int64_t j, AccumulatorT<T>& block) {
-        if (j == m_open) {
-            return true;
+    // one. The ray stops only where a cell makes its T <= eps (emit), as without blocks: a merge
+    // never stops it (with eps >= 1 a merged empty block would otherwise end it).
+    void open(std::int64_t j, AccumulatorT<T>& block) {
+        if (j != m_open) {
+            if (m_open != kNone) {
+                flush(block, true);
+            }
+            m_open = j;
         }
-        if (m_open != kNone && !flush(block, true)) {
-            return false;
-        }
-        m_open = j;
-        return true;
     }
 
     // The segment's blocks in order: known ones merged, runs of the others integrated by
@@ -66,9 +65,6 @@ public:
                         t);
                     ++m_counters.contextBlocksCached;
                     m_nextStore = j + 1;
-                    if (m_acc.terminated(m_eps)) {
-                        return;
-                    }
                     ++j;
                     continue;
                 }
@@ -89,9 +85,6 @@ public:
                 return;
             }
             storeIdentityBefore(j2 + 1);  // walked blocks nothing was composited in
-            if (m_acc.terminated(m_eps)) {
-                return;
-            }
             j = j2 + 1;
         }
     }
@@ -99,7 +92,7 @@ public:
 private:
     static constexpr std::int64_t kNone = std::numeric_limits<std::int64_t>::min();
 
-    bool flush(AccumulatorT<T>& block, bool complete) {
+    void flush(AccumulatorT<T>& block, bool complete) {
         m_acc.addBlock(block.colour, block.transmittance);
         storeIdentityBefore(m_open);
         if (complete) {
@@ -108,7 +101,6 @@ private:
         m_nextStore = m_open + 1;
         block = AccumulatorT<T>{};
         m_open = kNone;
-        return !m_acc.terminated(m_eps);
     }
     // Cells of block j clipped to the ray's context domain lie wholly inside this segment.
     bool uncut(std::int64_t j) const {
@@ -254,10 +246,7 @@ inline void compositeCellsIn(const FrameKernel<T, V>& fk, const RayKernel<T>& ra
         for (std::int64_t k = k0; k <= k1;) {
             const std::int64_t j = contextBlockOf(k);
             const std::int64_t kEnd = std::min(k1, (j + 1) * kContextBlockCells - 1);
-            if (!blockRun->open(j, block)) {
-                counters.cellsTerminated += static_cast<std::uint64_t>(cells.range.last - k + 1);
-                return false;
-            }
+            blockRun->open(j, block);
             if (!visitCells(ray, cells, k, kEnd, counters, visit)) {
                 return false;
             }
@@ -317,12 +306,8 @@ inline void compositeCellsIn(const FrameKernel<T, V>& fk, const RayKernel<T>& ra
                     const bool oneBlock =
                         !kBlocked || s.count == 0 ||
                         contextBlockOf(k + s.cell[0]) == contextBlockOf(k + s.cell[s.count - 1]);
-                    if (kBlocked && oneBlock && s.count > 0 &&
-                        !blockRun->open(contextBlockOf(k + s.cell[0]), block)) {
-                        counters.cellsSampled += static_cast<std::uint64_t>(s.cell[0] + 1);
-                        counters.cellsTerminated +=
-                            static_cast<std::uint64_t>(cells.range.last - (k + s.cell[0]));
-                        return false;
+                    if (kBlocked && oneBlock && s.count > 0) {
+                        blockRun->open(contextBlockOf(k + s.cell[0]), block);
                     }
                     for (int slot = 0; slot < s.count; ++slot) {
                         const int i = s.cell[slot];
@@ -330,10 +315,11 @@ inline void compositeCellsIn(const FrameKernel<T, V>& fk, const RayKernel<T>& ra
                         const LatticeCell c = cells.cell(k + i);
                         const bool classified =
                             classifyIn != nullptr && ((s.exact >> slot) & 1u) == 0;
+                        if (!oneBlock) {
+                            blockRun->open(contextBlockOf(k + i), block);
+                        }
                         bool go = true;
-                        if (!oneBlock && !blockRun->open(contextBlockOf(k + i), block)) {
-                            go = false;
-                        } else if (!classified) {
+                        if (!classified) {
                             go = body(c, p, [&] { return cls(s.value[slot], p); });
                         } else if (chunkOpacity) {
                             const bool haveG = classify.gradient != nullptr;

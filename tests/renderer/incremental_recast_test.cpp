@@ -165,12 +165,14 @@ std::vector<std::pair<std::string, std::function<void(FocalState&)>>> script(con
 // contextTf: another context TF (null: the scene's). Returns the cells the full frames terminated.
 std::uint64_t runScript(ContextMode mode, bool cache = false,
                         FrontTreatment front = FrontTreatment::Auto,
-                        const TransferFunction* contextTf = nullptr) {
+                        const TransferFunction* contextTf = nullptr,
+                        float terminationEps = 1.0f / 255.0f) {
     const Scene& sc = phantomScene();
     CpuRenderer r;
     RenderSettings base;
     base.context.mode = mode;
     base.context.front = front;
+    base.sampling.earlyTerminationEps = terminationEps;
     ContextBlockCache blockCache;
     FocalState st{
         FocalShape(
@@ -241,8 +243,10 @@ std::uint64_t runScript(ContextMode mode, bool cache = false,
     EXPECT_GT(recastRays, 0u);
     if (!cache) {
         EXPECT_EQ(blocksCached, 0u);
-    } else if (mode == ContextMode::Boundary || mode == ContextMode::Dvr) {
-        // The recasts merged context blocks from the cache instead of re-integrating them.
+    } else if ((mode == ContextMode::Boundary || mode == ContextMode::Dvr) &&
+               terminationEps < 1.0f) {
+        // The recasts merged context blocks from the cache instead of re-integrating them (with
+        // eps = 1 every block is one where the ray might stop: all are integrated).
         EXPECT_GT(blocksCached, 0u) << toString(mode);
         EXPECT_TRUE(blockCache.valid());
         EXPECT_GT(blockCache.blockCount(), 0u);
@@ -285,6 +289,27 @@ TEST(IncrementalRecast, WithContextCacheEqualsFullRenderWhereRaysTerminate) {
     }
     EXPECT_GT(runScript(ContextMode::Dvr, true, FrontTreatment::Auto, &opaque), 0u);
     EXPECT_GT(runScript(ContextMode::Boundary, true, FrontTreatment::Ghost, &opaque), 0u);
+}
+// eps = 1: every ray stops at its first visible cell; merging a block that holds nothing must not
+// stop it (found by the stress search as a skipping on / off difference).
+TEST(IncrementalRecast, WithContextCacheEqualsFullRenderWhenRaysStopAtTheFirstCell) {
+    EXPECT_GT(runScript(ContextMode::Boundary, true, FrontTreatment::Auto, nullptr, 1.0f), 0u);
+    EXPECT_GT(runScript(ContextMode::Dvr, true, FrontTreatment::Auto, nullptr, 1.0f), 0u);
+    const Scene& sc = phantomScene();
+    for (const ContextMode mode : {ContextMode::Boundary, ContextMode::Dvr}) {
+        RenderSettings s;
+        s.context.mode = mode;
+        s.sampling.earlyTerminationEps = 1.0f;
+        CpuRenderer r;
+        Image on(kSize, kSize);
+        Image off(kSize, kSize);
+        FrameStats st;
+        r.render(sc.inputs(), s, on, st);
+        s.skip.bricks = false;
+        r.render(sc.inputs(), s, off, st);
+        EXPECT_TRUE(test::bitIdentical(on, off)) << toString(mode);
+        EXPECT_GT(test::imageAlphaSum(on), 10.0) << toString(mode);
+    }
 }
 TEST(IncrementalRecast, WithContextCacheEqualsFullRenderIso) {
     runScript(ContextMode::Iso, true);  // a mode that keeps no blocks: the cache is not used

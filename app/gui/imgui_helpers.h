@@ -1,9 +1,12 @@
 // Small ImGui helpers shared by the panels: tooltips naming unit and METHOD section, a "(?)"
-// marker, colours of the overlays. ImGui 1.86 API only (no Shortcut, no AddKeyEvent).
-// METHOD: none (presentation).
+// marker, an enum combo, colours of the overlays. ImGui 1.86 API only (no Shortcut, no
+// AddKeyEvent). METHOD: none (presentation).
 #pragma once
 
 #include <imgui.h>
+
+#include <initializer_list>
+#include <string>
 
 #include "renderer/math.h"
 
@@ -22,5 +25,24 @@ void itemTooltip(const char* text);
 void helpMarker(const char* text);
 // Text with a dark shadow, readable on any image.
 void shadowText(ImDrawList* draw, ImVec2 pos, ImU32 colour, const char* text);
+
+// A combo over `values`, each named by toString (so a new enum value shows up without UI
+// changes); true when the user picked another one.
+template <typename E>
+bool enumCombo(const char* label, E& value, std::initializer_list<E> values) {
+    bool changed = false;
+    const std::string current(toString(value));
+    if (ImGui::BeginCombo(label, current.c_str())) {
+        for (E v : values) {
+            const std::string name(toString(v));
+            if (ImGui::Selectable(name.c_str(), v == value)) {
+                value = v;
+                changed = true;
+            }
+        }
+        ImGui::EndCombo();
+    }
+    return changed;
+}
 
 }  // namespace focal::app

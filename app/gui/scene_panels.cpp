@@ -13,23 +13,6 @@ namespace focal::app {
 
 namespace {
 
-template <typename E>
-bool enumCombo(const char* label, E& value, std::initializer_list<E> values) {
-    bool changed = false;
-    const std::string current(toString(value));
-    if (ImGui::BeginCombo(label, current.c_str())) {
-        for (E v : values) {
-            const std::string name(toString(v));
-            if (ImGui::Selectable(name.c_str(), v == value)) {
-                value = v;
-                changed = true;
-            }
-        }
-        ImGui::EndCombo();
-    }
-    return changed;
-}
-
 bool tfPresetButtons(const char* id, TransferFunction& tf) {
     bool changed = false;
     ImGui::PushID(id);

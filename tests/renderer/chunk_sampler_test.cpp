@@ -129,6 +129,22 @@ TEST(ChunkSampler, ScalarTwinEqualsTheKernelSamplerBitForBit) {
     kernel::setChunkSimdEnabled(true);
 }
 
+// The gradient of the scene's features and the boundary silhouette (kn 0.3, ks 1, the given
+// exponent), the silhouette off for exponents 0 and 5 (the gradient only, for shading).
+void withGradient(ChunkClassify& c, const Scene& s, const ChunkRay& ray, int exponent) {
+    c.gradient = s.features->gradientPart()->quantised.front().data();
+    c.gradScale = s.features->gradientScale();
+    const vec3 view = glm::normalize(vec3(ray.dx, ray.dy, ray.dz));
+    c.viewX = view.x;
+    c.viewY = view.y;
+    c.viewZ = view.z;
+    c.kn = 0.3f;
+    c.ks = 1.0f;
+    c.gradEps = s.features->epsilon();
+    c.exponent = exponent;
+    c.silhouette = exponent % 5 != 0;
+}
+
 TEST(ChunkSampler, SimdEqualsScalarForValuesClassificationAndMask) {
     if (!kernel::chunkSimdAvailable()) {
         GTEST_SKIP() << "SKIPPED: this CPU has no AVX-512; only the scalar twin runs here";
@@ -157,18 +173,8 @@ TEST(ChunkSampler, SimdEqualsScalarForValuesClassificationAndMask) {
         c.opacityFactor = std::uniform_real_distribution<float>(0.1f, 1.0f)(rng);
         c.cellOverHRef = std::uniform_real_distribution<float>(0.01f, 6.0f)(rng);
         if (trial % 3 != 0) {  // the boundary silhouette, Eq. 2, on two of three trials
-            c.gradient = s.features->gradientPart()->quantised.front().data();
-            c.gradScale = s.features->gradientScale();
-            const vec3 view = glm::normalize(vec3(ray.dx, ray.dy, ray.dz));
-            c.viewX = view.x;
-            c.viewY = view.y;
-            c.viewZ = view.z;
-            c.kn = 0.3f;
-            c.ks = 1.0f;
-            c.gradEps = s.features->epsilon();
-            c.exponent = trial % 9;
-            c.silhouette = trial % 5 != 0;  // else the gradient only, for shading
-            c.shade = trial % 4 != 0;       // the headlight in the lanes, exponents 0 ... 48
+            withGradient(c, s, ray, trial % 9);
+            c.shade = trial % 4 != 0;  // the headlight in the lanes, exponents 0 ... 48
             c.light.shininess = static_cast<float>(16 * (trial % 4));
         }
         const int count = 1 + trial % kChunkCells;
@@ -239,16 +245,7 @@ TEST(ChunkSampler, PackedRunsEqualTheChunksCandidateByCandidate) {
         c.opacityFactor = 0.8f;
         c.cellOverHRef = std::uniform_real_distribution<float>(0.01f, 6.0f)(rng);
         if (trial % 3 != 0) {
-            c.gradient = s.features->gradientPart()->quantised.front().data();
-            c.gradScale = s.features->gradientScale();
-            const vec3 view = glm::normalize(vec3(ray.dx, ray.dy, ray.dz));
-            c.viewX = view.x;
-            c.viewY = view.y;
-            c.viewZ = view.z;
-            c.kn = 0.3f;
-            c.ks = 1.0f;
-            c.gradEps = s.features->epsilon();
-            c.exponent = trial % 7;
+            withGradient(c, s, ray, trial % 7);
             c.silhouette = trial % 5 != 0;
             c.shade = trial % 4 != 1;
             c.light.shininess = static_cast<float>(1 + 21 * (trial % 4));

@@ -10,6 +10,7 @@
 #include "io/preset_io.h"
 #include "renderer/image_metrics.h"
 #include "renderer/synthetic/phantom.h"
+#include "tests/renderer/golden_compare.h"
 #include "tests/renderer/render_scene.h"
 
 namespace focal {
@@ -85,32 +86,6 @@ Image renderPreset(const std::string& presetName, const FocalShape* shape) {
     return img;
 }
 
-void compareWithGolden(const Image& img, const std::string& name) {
-    const std::filesystem::path file =
-        std::filesystem::path(FOCAL_SOURCE_DIR) / "tests" / "golden" / (name + ".pfm");
-    const char* update = std::getenv("FOCAL_UPDATE_GOLDEN");
-    if (update != nullptr && std::string(update) == "1") {
-        io::writePfm(file, img, io::PfmChannels::Rgb);
-        GTEST_SKIP() << "golden image rewritten: " << file << " (look at it before committing)";
-    }
-    ASSERT_TRUE(std::filesystem::exists(file))
-        << file << " missing: run with FOCAL_UPDATE_GOLDEN=1";
-    const Image ref = io::readPfm(file);
-    ASSERT_EQ(ref.width(), img.width());
-    ASSERT_EQ(ref.height(), img.height());
-    double se = 0.0, maxAbs = 0.0;
-    for (std::size_t i = 0; i < img.pixels().size(); ++i) {
-        for (int c = 0; c < 3; ++c) {
-            const double d = static_cast<double>(img.pixels()[i][c]) - ref.pixels()[i][c];
-            se += d * d;
-            maxAbs = std::max(maxAbs, std::abs(d));
-        }
-    }
-    const double rmse = std::sqrt(se / static_cast<double>(img.pixels().size() * 3));
-    EXPECT_LE(rmse, 2e-3) << name;
-    EXPECT_LE(maxAbs, 0.1) << name;
-}
-
 TEST(Golden, BoundaryLightsTheLiverOutline) {
     const Image img = renderPreset("liver-boundary", nullptr);
     const auto foot = liverFootprint(goldenScene().scene);
@@ -128,7 +103,7 @@ TEST(Golden, BoundaryLightsTheLiverOutline) {
     }
     ASSERT_GT(outline, 50);
     EXPECT_GE(lit, outline * 8 / 10);
-    compareWithGolden(img, "context_boundary");
+    test::compareWithGolden(img, "context_boundary");
 }
 
 TEST(Golden, DmipIsOneGreyRampLayer) {
@@ -141,7 +116,7 @@ TEST(Golden, DmipIsOneGreyRampLayer) {
         lit += p.w > 0.05f ? 1 : 0;
     }
     EXPECT_GT(lit, 500);
-    compareWithGolden(img, "context_dmip");
+    test::compareWithGolden(img, "context_dmip");
 }
 
 TEST(Golden, IsoIsAnOpaqueSurface) {
@@ -152,7 +127,7 @@ TEST(Golden, IsoIsAnOpaqueSurface) {
         hit += p.w == 1.0f ? 1 : 0;
     }
     EXPECT_GT(hit, 500);
-    compareWithGolden(img, "context_iso");
+    test::compareWithGolden(img, "context_iso");
 }
 
 TEST(Golden, DvrCoversTheLiverFootprint) {
@@ -167,7 +142,7 @@ TEST(Golden, DvrCoversTheLiverFootprint) {
     }
     ASSERT_GT(inFoot, 500);
     EXPECT_GE(covered, inFoot * 9 / 10);
-    compareWithGolden(img, "context_dvr");
+    test::compareWithGolden(img, "context_dvr");
 }
 
 TEST(Golden, OffLightsOnlyTheFocalFootprint) {
@@ -187,7 +162,7 @@ TEST(Golden, OffLightsOnlyTheFocalFootprint) {
         }
     }
     EXPECT_GT(inside, 100);
-    compareWithGolden(img, "context_off_focal_sphere");
+    test::compareWithGolden(img, "context_off_focal_sphere");
 }
 
 }  // namespace

@@ -14,6 +14,7 @@
 #include "io/preset_io.h"
 #include "renderer/cpu_renderer.h"
 #include "renderer/synthetic/phantom.h"
+#include "tests/renderer/golden_compare.h"
 #include "tests/renderer/render_scene.h"
 
 namespace focal {
@@ -127,32 +128,6 @@ bool isFocalColour(const vec4& p, double hueDeg) {
     return p.w > 0.1f && h.sat >= 0.5 && hueDistanceDeg(h.hueDeg, hueDeg) <= 15.0;
 }
 
-void compareWithGolden(const Image& img, const std::string& name) {
-    const std::filesystem::path file =
-        std::filesystem::path(FOCAL_SOURCE_DIR) / "tests" / "golden" / (name + ".pfm");
-    const char* update = std::getenv("FOCAL_UPDATE_GOLDEN");
-    if (update != nullptr && std::string(update) == "1") {
-        io::writePfm(file, img, io::PfmChannels::Rgb);
-        GTEST_SKIP() << "golden image rewritten: " << file << " (look at it before committing)";
-    }
-    ASSERT_TRUE(std::filesystem::exists(file))
-        << file << " missing: run with FOCAL_UPDATE_GOLDEN=1";
-    const Image ref = io::readPfm(file);
-    ASSERT_EQ(ref.width(), img.width());
-    ASSERT_EQ(ref.height(), img.height());
-    double se = 0.0, maxAbs = 0.0;
-    for (std::size_t i = 0; i < img.pixels().size(); ++i) {
-        for (int c = 0; c < 3; ++c) {
-            const double d = static_cast<double>(img.pixels()[i][c]) - ref.pixels()[i][c];
-            se += d * d;
-            maxAbs = std::max(maxAbs, std::abs(d));
-        }
-    }
-    const double rmse = std::sqrt(se / static_cast<double>(img.pixels().size() * 3));
-    EXPECT_LE(rmse, 2e-3) << name;
-    EXPECT_LE(maxAbs, 0.1) << name;
-}
-
 // Liver outline pixels (liver footprint pixels with a 4-neighbour outside it) that lie outside
 // the focal footprint; `lit` counts those with alpha > 0.05.
 struct Outline {
@@ -204,7 +179,7 @@ void expectContextAroundFocus(const std::string& name, double litFraction) {
     const Outline o = liverOutlineOutside(f, focal);
     ASSERT_GT(o.pixels, 100) << name;
     EXPECT_GE(o.lit, litFraction * o.pixels) << name;
-    compareWithGolden(f.image, "paper_" + name.substr(std::string("paper-").size()));
+    test::compareWithGolden(f.image, "paper_" + name.substr(std::string("paper-").size()));
 }
 
 TEST(PaperFigures, Fig2BoundaryContextLightsTheLiverOutline) {
@@ -249,7 +224,7 @@ TEST(PaperFigures, Fig2BoundaryContextLightsTheLiverOutline) {
     EXPECT_GT(outline[0] / outline[1], 1.1 * (interior[0] / interior[1]))
         << "outline gain " << outline[0] / outline[1] << ", interior gain "
         << interior[0] / interior[1];
-    compareWithGolden(f.image, "paper_fig2");
+    test::compareWithGolden(f.image, "paper_fig2");
 }
 
 TEST(PaperFigures, Fig4BoundaryContextAroundFocalDvr) {
@@ -302,7 +277,7 @@ TEST(PaperFigures, Fig6ContextOffLightsOnlyTheFramedFocalRegion) {
     const Camera framed =
         frameFocalShape(f.camera, *f.shape, f.preset.image.width, f.preset.image.height);
     EXPECT_NEAR(framed.distanceMm(), f.camera.distanceMm(), 0.01 * f.camera.distanceMm());
-    compareWithGolden(f.image, "paper_fig6");
+    test::compareWithGolden(f.image, "paper_fig6");
 }
 
 }  // namespace

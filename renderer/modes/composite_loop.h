@@ -178,8 +178,10 @@ inline void compositeCellsIn(const FrameKernel<T, V>& fk, const RayKernel<T>& ra
     AccumulatorT<T>& target = kBlocked ? block : acc;
     // A classified cell: shade, composite, note the hit; false when the ray terminates.
     // shaded: col is already lit (the chunk shaded it, bit for bit as below).
-    auto emit = [&](const LatticeCell& c, const Vec3<T>& p, Vec3<T> col, T alpha, Vec3<T> g,
-                    bool haveG, bool shaded = false) {
+    // midOf() -> double: the cell's midpoint, asked for only when it becomes the first hit (the
+    // chunk path's cells need no LatticeCell otherwise).
+    auto emit = [&](auto&& midOf, const Vec3<T>& p, Vec3<T> col, T alpha, Vec3<T> g, bool haveG,
+                    bool shaded = false) {
         if (!(alpha > T(0))) {
             return true;
         }
@@ -193,7 +195,7 @@ inline void compositeCellsIn(const FrameKernel<T, V>& fk, const RayKernel<T>& ra
         // The ray's T: acc's, times the open block's (what merging it would give, same rounding).
         const T rayT = kBlocked ? acc.transmittance * block.transmittance : acc.transmittance;
         if (record.firstHitT == kInfinity && rayT <= T(0.5)) {
-            record.firstHitT = c.mid;
+            record.firstHitT = midOf();
         }
         return !(rayT <= fk.terminationEps);
     };
@@ -215,7 +217,7 @@ inline void compositeCellsIn(const FrameKernel<T, V>& fk, const RayKernel<T>& ra
         ap *= policy.post(p, g, haveG);
         ap = clampOrLo(ap, T(0), T(1));
         const T alpha = fastCorrectOpacity(ap, static_cast<T>(c.length * invHRef));
-        return emit(c, p, Vec3<T>(rgba), alpha, g, haveG);
+        return emit([&] { return c.mid; }, p, Vec3<T>(rgba), alpha, g, haveG);
     };
     auto visit = [&](const LatticeCell& c, const Vec3<T>& p) {
         return body(c, p, [&] { return cls(fk.field(p), p); });
@@ -312,7 +314,7 @@ inline void compositeCellsIn(const FrameKernel<T, V>& fk, const RayKernel<T>& ra
                     for (int slot = 0; slot < s.count; ++slot) {
                         const int i = s.cell[slot];
                         const Vec3<T> p(s.px[slot], s.py[slot], s.pz[slot]);
-                        const LatticeCell c = cells.cell(k + i);
+                        const std::int64_t kc = k + i;
                         const bool classified =
                             classifyIn != nullptr && ((s.exact >> slot) & 1u) == 0;
                         if (!oneBlock) {
@@ -320,17 +322,17 @@ inline void compositeCellsIn(const FrameKernel<T, V>& fk, const RayKernel<T>& ra
                         }
                         bool go = true;
                         if (!classified) {
-                            go = body(c, p, [&] { return cls(s.value[slot], p); });
+                            go = body(cells.cell(kc), p, [&] { return cls(s.value[slot], p); });
                         } else if (chunkOpacity) {
                             const bool haveG = classify.gradient != nullptr;
                             go = emit(
-                                c, p, Vec3<T>(s.red[slot], s.green[slot], s.blue[slot]),
-                                s.alpha[slot],
+                                [&] { return cells.cell(kc).mid; }, p,
+                                Vec3<T>(s.red[slot], s.green[slot], s.blue[slot]), s.alpha[slot],
                                 haveG ? Vec3<T>(s.gx[slot], s.gy[slot], s.gz[slot]) : Vec3<T>(0),
                                 haveG, classify.shade);
                         } else {
                             go = body(
-                                c, p,
+                                cells.cell(kc), p,
                                 [&] {
                                     return Vec4<T>(s.red[slot], s.green[slot], s.blue[slot],
                                                    s.opacity[slot]);

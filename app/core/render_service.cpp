@@ -18,6 +18,20 @@
 
 namespace focal::app {
 
+namespace {
+
+// A frame's picture: `image` over the background as RGBA8, at 1/downscale of the view.
+void setPicture(RenderedFrame& frame, const Image& image, const vec3& background, int downscale,
+                std::uint64_t serial) {
+    frame.rgba = image.toRgba8(background);
+    frame.width = image.width();
+    frame.height = image.height();
+    frame.downscale = downscale;
+    frame.serial = serial;
+}
+
+}  // namespace
+
 void lowerThreadPriority() {
     // Linux: nice is per thread and inherited by threads created from this one (TBB's workers
     // when this thread first uses TBB), so the UI thread keeps a core on a 2-core machine.
@@ -201,11 +215,7 @@ void RenderService::loop() {
                         renderer.render(inputs, req.scene.settings, coarseRays, coarse,
                                         preview.stats);
                         const Image shown = focalPreview(lastImage, coarse, changed);
-                        preview.rgba = shown.toRgba8(req.background);
-                        preview.width = shown.width();
-                        preview.height = shown.height();
-                        preview.downscale = f;
-                        preview.serial = serial;
+                        setPicture(preview, shown, req.background, f, serial);
                         preview.incremental = true;
                         std::lock_guard<std::mutex> lock(m_mutex);
                         m_done = std::move(preview);
@@ -219,11 +229,7 @@ void RenderService::loop() {
                     renderer.recastFocal(cached, req.scene.settings, oldShape, lastImage,
                                          frame.stats);
                 }
-                frame.rgba = lastImage.toRgba8(req.background);
-                frame.width = lastImage.width();
-                frame.height = lastImage.height();
-                frame.downscale = 1;
-                frame.serial = serial;
+                setPicture(frame, lastImage, req.background, 1, serial);
                 frame.featureMs = featureMs;
                 frame.incremental = true;
                 lastFull = req;
@@ -248,11 +254,7 @@ void RenderService::loop() {
                 RenderInputs levelInputs = inputs;
                 levelInputs.contextCache = level == 1 ? &contextBlocks : nullptr;
                 renderer.render(levelInputs, req.scene.settings, image, frame.stats);
-                frame.rgba = image.toRgba8(req.background);
-                frame.width = image.width();
-                frame.height = image.height();
-                frame.downscale = level;
-                frame.serial = serial;
+                setPicture(frame, image, req.background, level, serial);
                 frame.featureMs = featureMs;
                 featureMs = 0.0;
                 if (level == 1) {

@@ -1104,6 +1104,11 @@ int runWorkbench(const WorkbenchOptions& options) {
     glfwSetErrorCallback([](int code, const char* text) {
         std::fprintf(stderr, "focal: GLFW error %d: %s\n", code, text);
     });
+    // Mesa's software rasteriser (llvmpipe: Xvfb, no GPU) starts a thread per core, which take
+    // the cores from the render threads: rasterising on the UI thread brought a liver focal move
+    // to full quality from 245 to 91 ms on 2 cores (docs/GUI.md). A value the user set is kept;
+    // GPU drivers do not read it.
+    setenv("LP_NUM_THREADS", "0", 0);
     if (glfwInit() == 0) {
         std::fprintf(stderr,
                      "focal: error: cannot open a window (no display?). Headless runs: "

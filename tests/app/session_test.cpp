@@ -20,6 +20,7 @@
 #include "io/preset_io.h"
 #include "io/volume_loader.h"
 #include "renderer/cpu_renderer.h"
+#include "tests/app/full_frame.h"
 #include "tests/test_util.h"
 
 namespace focal::app {
@@ -46,18 +47,7 @@ RenderedFrame renderLikeTheWorkbench(const AppState& state, int w, int h, const 
     r.width = w;
     r.height = h;
     r.background = bg;
-    const std::uint64_t serial = service.request(std::move(r));
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-    while (std::chrono::steady_clock::now() < deadline) {
-        if (std::optional<RenderedFrame> f = service.takeFrame()) {
-            if (f->serial == serial && f->downscale == 1) {
-                return *f;
-            }
-        }
-        std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    }
-    ADD_FAILURE() << "no full-quality frame within 60 s: " << service.lastError();
-    return {};
+    return test::waitForFullFrame(service, std::move(r));
 }
 
 // `focal render`'s path on a preset text: parse, PresetScene, CpuRenderer, PNG bytes.
@@ -186,15 +176,19 @@ TEST(Session, ListPresetFilesSortsJsonOnly) {
     EXPECT_TRUE(listPresetFiles(dir / "missing").empty());
 }
 
-// `focal render ARGS` in-process (the subcommand the binary runs); its stderr in `err`.
-int runRender(const std::vector<std::string>& args, std::string& err) {
+// `focal NAME ARGS` in-process (the subcommand `add` installs, as the binary runs it); its stderr
+// in `err`, its stdout dropped.
+template <typename Add>
+int runSubcommand(Add add, const char* name, const std::vector<std::string>& args,
+                  std::string& err) {
     CLI::App app;
     int exitCode = -1;
-    cli::addRenderCommand(app, exitCode);
-    std::vector<const char*> argv{"focal", "render"};
+    add(app, exitCode);
+    std::vector<const char*> argv{"focal", name};
     for (const std::string& a : args) {
         argv.push_back(a.c_str());
     }
+    testing::internal::CaptureStdout();
     testing::internal::CaptureStderr();
     try {
         app.parse(int(argv.size()), argv.data());
@@ -203,7 +197,12 @@ int runRender(const std::vector<std::string>& args, std::string& err) {
         exitCode = -2;
     }
     err = testing::internal::GetCapturedStderr();
+    testing::internal::GetCapturedStdout();
     return exitCode;
+}
+
+int runRender(const std::vector<std::string>& args, std::string& err) {
+    return runSubcommand(cli::addRenderCommand, "render", args, err);
 }
 
 TEST(Session, RenderingASidecarOnAnotherVolumeWarnsWithBothHashes) {
@@ -420,24 +419,7 @@ TEST(SessionLabels, ALabelFileIsRecordedByItsHashOnlyAndGivenWithLabels) {
 
 // `focal compare A B ARGS` in-process; its stderr in `err` (its stdout, the metrics, dropped).
 int runCompare(const std::vector<std::string>& args, std::string& err) {
-    CLI::App app;
-    int exitCode = -1;
-    cli::addCompareCommand(app, exitCode);
-    std::vector<const char*> argv{"focal", "compare"};
-    for (const std::string& a : args) {
-        argv.push_back(a.c_str());
-    }
-    testing::internal::CaptureStdout();
-    testing::internal::CaptureStderr();
-    try {
-        app.parse(int(argv.size()), argv.data());
-    } catch (const std::exception& e) {
-        std::fprintf(stderr, "%s\n", e.what());
-        exitCode = -2;
-    }
-    err = testing::internal::GetCapturedStderr();
-    testing::internal::GetCapturedStdout();
-    return exitCode;
+    return runSubcommand(cli::addCompareCommand, "compare", args, err);
 }
 
 TEST(SessionLabels, FocalCompareRendersEachSessionWithItsRecordedLabels) {

@@ -15,6 +15,7 @@
 #include "app/core/undo_history.h"
 #include "io/volume_loader.h"
 #include "renderer/synthetic/analytic_volumes.h"
+#include "tests/app/full_frame.h"
 
 namespace focal::app {
 namespace {
@@ -206,18 +207,7 @@ TEST(TfLabels, PhantomLabelsAreNamedAndAnAddedObjectUndoesAndRedoes) {
 // The full-quality frame of `r` from a RenderService.
 RenderedFrame renderFull(RenderRequest r) {
     RenderService service;
-    const std::uint64_t serial = service.request(std::move(r));
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-    while (std::chrono::steady_clock::now() < deadline) {
-        if (std::optional<RenderedFrame> f = service.takeFrame()) {
-            if (f->serial == serial && f->downscale == 1) {
-                return *f;
-            }
-        }
-        std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    }
-    ADD_FAILURE() << "no full-quality frame within 60 s: " << service.lastError();
-    return {};
+    return test::waitForFullFrame(service, std::move(r));
 }
 
 TEST(TfLabels, TheWorkbenchRendersLabelObjectsOnlyWithTheLabelVolume) {

@@ -57,6 +57,21 @@ std::uint64_t transferFunctionHash(const TransferFunction& tf) {
     return h.h;
 }
 
+std::uint64_t focalBlocksHash(const FocalSettings& focal, const TransferFunction& focalTf) {
+    Fnv1a h;
+    h.i(static_cast<std::int64_t>(focal.mode));
+    h.i(focal.shading ? 1 : 0);
+    h.i(static_cast<std::int64_t>(transferFunctionHash(focalTf)));
+    return h.h;
+}
+
+void ContextBlockCache::useFocal(std::uint64_t focalHash) {
+    if (focalHash != m_focalHash) {
+        m_focalHash = focalHash;
+        ++m_focalGeneration;
+    }
+}
+
 void ContextBlockCache::clear() {
     m_tiles.clear();
     m_tiles.shrink_to_fit();

@@ -1,9 +1,10 @@
-// ContextBlockCache: the context's premultiplied RGBA per pixel and per aligned block of lattice
-// cells, kept between frames so that recastFocal() re-integrates only the context blocks a focal
-// move cuts or uncovers (METHOD §6 segments composite front to back; §7 recast only what changed).
+// ContextBlockCache: premultiplied RGBA per pixel and per aligned block of lattice cells, of the
+// context and of a focal `dvr` region, kept between frames so that recastFocal() re-integrates only
+// the blocks a focal move cuts or uncovers (METHOD §6 segments composite front to back; §7).
 #pragma once
 
 #include <atomic>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -15,9 +16,10 @@ namespace focal {
 struct TransferFunction;
 
 // Cells k of a ray's lattice with floor(k / kContextBlockCells) = j form block j. `boundary` and
-// `dvr` context segments composite each block from (C, T) = (0, 1) and merge it into the ray
-// (C += T C_j, T *= T_j), so a block wholly inside a context segment has one value whatever the
-// focal shape: that value is what the cache keeps. 64 cells: one packed SIMD run.
+// `dvr` context segments and `dvr` focal segments composite each block from (C, T) = (0, 1) and
+// merge it into the ray (C += T C_j, T *= T_j), so a block wholly inside a context segment has one
+// value whatever the focal shape, and one wholly inside the focal interval one value wherever the
+// shape is: those values are what the cache keeps. 64 cells: one packed SIMD run.
 inline constexpr int kContextBlockShift = 6;
 inline constexpr std::int64_t kContextBlockCells = std::int64_t{1} << kContextBlockShift;
 inline std::int64_t contextBlockOf(std::int64_t cell) {
@@ -25,12 +27,20 @@ inline std::int64_t contextBlockOf(std::int64_t cell) {
 }
 
 // One block's composite; t < 0 marks "not known" (never computed, or cut by a focal interval).
+// Which region it is the value of rides in the sign bit of r: a composite's red is +0 or positive
+// (it starts at +0 and adds non-negative terms, and +0 + -0 = +0), so a set sign bit marks a focal
+// block, with |r| its red, exactly; 16 bytes a block either way.
 struct ContextBlockValue {
     float r = 0.0f;
     float g = 0.0f;
     float b = 0.0f;
     float t = -1.0f;
     bool known() const { return t >= 0.0f; }
+    bool focal() const { return std::signbit(r); }
+    float red() const { return std::fabs(r); }
+    static ContextBlockValue of(float red, float green, float blue, float t, bool focal) {
+        return {focal ? -std::fabs(red) : std::fabs(red), green, blue, t};
+    }
 };
 
 // The blocks of one pixel's ray: values[j - firstBlock] for j in [firstBlock, firstBlock + count).
@@ -43,6 +53,15 @@ struct PixelBlocks {
     double rayB = 0.0;
     bool read = false;  // known values may be merged instead of re-integrated
 };
+
+// Drops the focal values of one pixel's blocks (a new focal generation).
+inline void forgetFocalBlocks(ContextBlockValue* values, std::int64_t count) {
+    for (std::int64_t i = 0; i < count; ++i) {
+        if (values[i].focal()) {
+            values[i] = ContextBlockValue{};
+        }
+    }
+}
 
 // What a cache's values depend on besides the focal region; equal keys = reusable values.
 struct ContextCacheKey {
@@ -62,6 +81,8 @@ struct ContextCacheKey {
 
 // FNV-1a of everything a TF's classification reads (points, objects, outside, h_ref; not names).
 std::uint64_t transferFunctionHash(const TransferFunction& tf);
+// What a focal block's value depends on beyond the key: the focal mode, its shading and its TF.
+std::uint64_t focalBlocksHash(const FocalSettings& focal, const TransferFunction& focalTf);
 
 // Owned by the caller (the workbench's render service, the bench) and passed in RenderInputs:
 // a whole-image render fills it, a masked render (recastFocal) reads and updates it. Only the
@@ -78,6 +99,8 @@ public:
         std::int64_t firstBlock = 0;
         std::uint32_t offset = 0;
         std::uint32_t count = 0;  // 0: this pixel has no blocks kept
+        // The focal generation its focal values belong to (older ones are dropped on use).
+        std::uint32_t focalGeneration = 0;
     };
     // One tile of the renderer's tile grid (tileSize^2 pixels, row-major).
     struct Tile {
@@ -94,6 +117,11 @@ public:
 
     // Renderer side: a full render starts a cache for `key` over a tilesX x tilesY grid...
     void begin(const ContextCacheKey& key, int tilesX, int tilesY, int tileSize);
+    // Each frame that uses the cache names its focalBlocksHash first. A change starts a new
+    // generation: focal values stored before it are not read (a pixel drops them when it is next
+    // cast), so a focal TF edit keeps the context values and none of the focal ones.
+    void useFocal(std::uint64_t focalHash);
+    std::uint32_t focalGeneration() const { return m_focalGeneration; }
     // Room for n more blocks of one pixel (thread-safe); false once the frame passed maxBlocks,
     // which makes finish() drop the cache (memory stays bounded for tiny steps).
     bool reserve(std::uint64_t n);
@@ -108,6 +136,8 @@ private:
     std::vector<Tile> m_tiles;
     int m_tileSize = 0;
     bool m_valid = false;
+    std::uint64_t m_focalHash = 0;
+    std::uint32_t m_focalGeneration = 0;
     std::atomic<std::uint64_t> m_reserved{0};
     std::atomic<bool> m_overflow{false};
 };

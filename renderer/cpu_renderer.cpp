@@ -265,12 +265,16 @@ PixelBlocks pixelBlocks(const RayKernel<T>& rk, double rayA, double rayB,
         if (count <= std::int64_t{1} << 20 &&
             slot.cache->reserve(static_cast<std::uint64_t>(count))) {
             span = {first, static_cast<std::uint32_t>(values.size()),
-                    static_cast<std::uint32_t>(count)};
+                    static_cast<std::uint32_t>(count), slot.cache->focalGeneration()};
             values.resize(values.size() + static_cast<std::size_t>(count));  // all unknown
         }
     }
     if (span.count != 0 && span.firstBlock == first && span.count == count) {
         pb.values = values.data() + span.offset;
+        if (span.focalGeneration != slot.cache->focalGeneration()) {
+            forgetFocalBlocks(pb.values, count);  // of another focal TF or mode
+            span.focalGeneration = slot.cache->focalGeneration();
+        }
         pb.firstBlock = first;
         pb.count = count;
         pb.read = !slot.fresh;
@@ -323,7 +327,7 @@ RgbaT<T> tracePixel(const FrameKernel<T, V>& fk, const FrameSetup& f, const DRay
     AccumulatorT<T> acc;
     for (const Segment& s : segs) {
         if (s.role == SegmentRole::Focal) {
-            kernel::integrateFocal(fk, rk, s, acc, counters, record);
+            kernel::integrateFocal(fk, rk, s, acc, counters, record, blocks);
         } else {
             kernel::integrateContext(fk, rk, s, acc, counters, record, blocks);
         }
@@ -521,6 +525,9 @@ void renderFrame(const RenderInputs& inputs, const RenderSettings& settings,
             cacheFresh = true;
         } else if (inputs.contextCache->valid() && inputs.contextCache->key() == key) {
             cache = inputs.contextCache;
+        }
+        if (cache != nullptr) {
+            cache->useFocal(focalBlocksHash(f.s.focal, *f.focalTf));
         }
     }
 

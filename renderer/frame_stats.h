@@ -17,6 +17,7 @@ struct FrameCounters {
     std::uint64_t bricksSkipped = 0;    // brick runs the active mode cannot see
     std::uint64_t isoRefinements = 0;   // crossings refined by bisection
     std::uint64_t contextBlocksCached = 0;  // context blocks merged from a ContextBlockCache
+    std::uint64_t focalBlocksCached = 0;    // focal blocks merged from it
 
     FrameCounters& operator+=(const FrameCounters& o) {
         raysCast += o.raysCast;
@@ -27,6 +28,7 @@ struct FrameCounters {
         bricksSkipped += o.bricksSkipped;
         isoRefinements += o.isoRefinements;
         contextBlocksCached += o.contextBlocksCached;
+        focalBlocksCached += o.focalBlocksCached;
         return *this;
     }
 };

@@ -31,6 +31,7 @@ public:
           m_eps(terminationEps),
           m_counters(counters),
           m_record(record),
+          m_focal(seg.role == SegmentRole::Focal),
           // A ghosted front composites other values than the same blocks behind the shape.
           m_cacheable(std::is_same_v<T, float> && px.values != nullptr &&
                       seg.opacityFactor == 1.0f) {}
@@ -53,6 +54,12 @@ public:
     void integrate(const SegmentCells& cells, AccumulatorT<T>& block, Walk&& walk) {
         const std::int64_t bFirst = contextBlockOf(cells.range.first);
         const std::int64_t bLast = contextBlockOf(cells.range.last);
+        // Only the segment's end blocks can be cut: decide those two once (per block it was a
+        // tenth of a focal move, merges included).
+        m_firstUncut = uncutAt(bFirst);
+        m_lastUncut = uncutAt(bLast);
+        m_bFirst = bFirst;
+        m_bLast = bLast;
         for (std::int64_t j = bFirst; j <= bLast;) {
             if (const ContextBlockValue* v = known(j)) {
                 // A block in which the ray's T crosses 1/2 or the termination threshold is
@@ -60,10 +67,10 @@ public:
                 const T t = static_cast<T>(v->t);
                 const T rayT = m_acc.transmittance * t;
                 if (!(m_record.firstHitT == kInfinity && rayT <= T(0.5)) && !(rayT <= m_eps)) {
-                    m_acc.addBlock(
-                        Vec3<T>(static_cast<T>(v->r), static_cast<T>(v->g), static_cast<T>(v->b)),
-                        t);
-                    ++m_counters.contextBlocksCached;
+                    m_acc.addBlock(Vec3<T>(static_cast<T>(v->red()), static_cast<T>(v->g),
+                                           static_cast<T>(v->b)),
+                                   t);
+                    ++(m_focal ? m_counters.focalBlocksCached : m_counters.contextBlocksCached);
                     m_nextStore = j + 1;
                     ++j;
                     continue;
@@ -103,10 +110,18 @@ private:
         m_open = kNone;
     }
     // Cells of block j clipped to the ray's context domain lie wholly inside this segment.
-    bool uncut(std::int64_t j) const {
+    bool uncutAt(std::int64_t j) const {
         const double lo = std::max(m_lattice.tau(j * kContextBlockCells), m_px.rayA);
         const double hi = std::min(m_lattice.tau((j + 1) * kContextBlockCells), m_px.rayB);
         return m_seg.t0 <= lo && hi <= m_seg.t1;
+    }
+    // The same for the segment's blocks: those between its end blocks lie inside its cells
+    // (tau(first + 1) > t0, tau(last) < t1), so only the end blocks need the test.
+    bool uncut(std::int64_t j) const {
+        if (j > m_bFirst && j < m_bLast) {
+            return true;
+        }
+        return j == m_bFirst ? m_firstUncut : (j == m_bLast ? m_lastUncut : uncutAt(j));
     }
     ContextBlockValue* slot(std::int64_t j) const {
         const std::int64_t i = j - m_px.firstBlock;
@@ -117,12 +132,12 @@ private:
             return nullptr;
         }
         const ContextBlockValue* v = slot(j);
-        return v != nullptr && v->known() ? v : nullptr;
+        return v != nullptr && v->known() && v->focal() == m_focal ? v : nullptr;
     }
     void store(std::int64_t j, const Vec3<T>& c, T t) {
         if constexpr (std::is_same_v<T, float>) {
             if (ContextBlockValue* v = slot(j)) {
-                *v = ContextBlockValue{c.x, c.y, c.z, t};
+                *v = ContextBlockValue::of(c.x, c.y, c.z, t, m_focal);
             }
         }
     }
@@ -140,9 +155,14 @@ private:
     T m_eps;
     FrameCounters& m_counters;
     RayRecord& m_record;
+    bool m_focal;  // the focal segment's blocks (tagged apart from the context's)
     bool m_cacheable;
     std::int64_t m_open = kNone;
     std::int64_t m_nextStore = 0;
+    std::int64_t m_bFirst = kNone;  // the segment's end blocks (set by integrate)
+    std::int64_t m_bLast = kNone;
+    bool m_firstUncut = false;
+    bool m_lastUncut = false;
 };
 
 // Policy: bool pre(p, T& m) (false: cell contributes nothing, skip the sample);
@@ -256,43 +276,91 @@ inline void compositeCellsIn(const FrameKernel<T, V>& fk, const RayKernel<T>& ra
         }
         return true;
     };
+    // The chunk sampler's view of the ray and its classification: the same for every run of the
+    // segment, so set up once (per run it cost ~5 % of the anchor frame, measured).
+    constexpr bool kChunked = std::is_same_v<T, float> && std::is_same_v<V, std::int16_t>;
+    ChunkRay chunk;
+    ChunkClassify classify;
+    const ChunkClassify* classifyIn = nullptr;
+    bool chunkOpacity = false;  // the chunk computes the cell's whole opacity
+    if constexpr (kChunked) {
+        chunk = chunkRay(fk.field, ray, policy.hardMask());
+        // The LUT is looked up in the chunk too (same bits); plain emission-absorption also
+        // takes the chunk's corrected opacity.
+        if (cls.lut != nullptr && cls.labels == nullptr) {
+            classify.lut = cls.lut->tables();
+            classify.opacityFactor = factor;
+            classify.cellOverHRef = static_cast<float>(ray.lattice.step() * invHRef);
+            classifyIn = &classify;
+            chunkOpacity = policy.chunkOpacity(classify);
+            // Shading reads the feature gradient (gradientWorld): the chunk fetches it.
+            if (chunkOpacity && shading && classify.gradient == nullptr && fk.features != nullptr &&
+                fk.features->gradientPart() != nullptr) {
+                classify.gradient = fk.features->gradientPart()->quantised.front().data();
+                classify.gradScale = fk.features->gradientScale();
+            }
+            // ... and shades it in the lanes too, when its exponent allows.
+            if (chunkOpacity && shading && classify.gradient != nullptr &&
+                shadingInLanes(fk.light)) {
+                classify.shade = true;
+                classify.light = fk.light;
+                classify.viewX = static_cast<float>(ray.dirWorld.x);
+                classify.viewY = static_cast<float>(ray.dirWorld.y);
+                classify.viewZ = static_cast<float>(ray.dirWorld.z);
+                classify.gradEps = static_cast<float>(fk.gradEps);
+            }
+        }
+    }
+    // Slots whose colour and opacity the chunk gave whole, lit when lighting is on: these
+    // composite in the register loop of compositeSlots.
+    const bool slotsComplete =
+        classifyIn != nullptr && chunkOpacity && (!shading || classify.shade);
+    // Composites slots [slot, ...) of a run that starts at cell k while each is complete (not
+    // `exact`) and lies before cell `cellLimit` of the run: emit()'s operations with the
+    // accumulator in registers (through memory it was a store-to-load wait per cell, on the
+    // chain of T). Stops after the first cell at which the ray's T reaches the hit (1/2, while
+    // there is no hit) or the termination threshold, and leaves that cell's tests to the caller
+    // (crossed = true). Returns the next slot.
+    auto compositeSlots = [&](const RunSamples& s, int slot, int cellLimit, bool& crossed) {
+        T cr = target.colour.x, cg = target.colour.y, cb = target.colour.z;
+        T t = target.transmittance;
+        // The ray's T is accT * t (blocks) or t; accT does not change inside one block.
+        const T accT = kBlocked ? acc.transmittance : T(1);
+        const T eps = fk.terminationEps;
+        const T thr = record.firstHitT == kInfinity ? std::max(T(0.5), eps) : eps;
+        crossed = false;
+        for (; slot < s.count && s.cell[slot] < cellLimit; ++slot) {
+            if (((s.exact >> slot) & 1u) != 0) {
+                break;
+            }
+            const T a = s.alpha[slot];
+            if (!(a > T(0))) {
+                continue;
+            }
+            const T w = t * a;
+            cr += w * s.red[slot];
+            cg += w * s.green[slot];
+            cb += w * s.blue[slot];
+            t *= (T(1) - a);
+            const T rayT = kBlocked ? accT * t : t;
+            if (rayT <= thr) {
+                crossed = true;
+                ++slot;
+                break;
+            }
+        }
+        target.colour = Vec3<T>(cr, cg, cb);
+        target.transmittance = t;
+        return slot;
+    };
     auto visitRun = [&](const SegmentCells& cells, std::int64_t k0, std::int64_t k1) {
-        if constexpr (std::is_same_v<T, float> && std::is_same_v<V, std::int16_t>) {
+        if constexpr (kChunked) {
             // Interior cells in chunks; the two clipped end cells through visitCells.
             const std::int64_t i0 = std::max(k0, cells.range.first + 1);
             const std::int64_t i1 = std::min(k1, cells.range.last - 1);
             if (i1 >= i0) {
                 if (!scalarCells(cells, k0, i0 - 1)) {
                     return false;
-                }
-                const ChunkRay cr = chunkRay(fk.field, ray, policy.hardMask());
-                // The LUT is looked up in the chunk too (same bits); plain emission-absorption
-                // also takes the chunk's corrected opacity.
-                ChunkClassify classify;
-                const ChunkClassify* classifyIn = nullptr;
-                bool chunkOpacity = false;  // the chunk computes the cell's whole opacity
-                if (cls.lut != nullptr && cls.labels == nullptr) {
-                    classify.lut = cls.lut->tables();
-                    classify.opacityFactor = factor;
-                    classify.cellOverHRef = static_cast<float>(cells.lat.step() * invHRef);
-                    classifyIn = &classify;
-                    chunkOpacity = policy.chunkOpacity(classify);
-                    // Shading reads the feature gradient (gradientWorld): the chunk fetches it.
-                    if (chunkOpacity && shading && classify.gradient == nullptr &&
-                        fk.features != nullptr && fk.features->gradientPart() != nullptr) {
-                        classify.gradient = fk.features->gradientPart()->quantised.front().data();
-                        classify.gradScale = fk.features->gradientScale();
-                    }
-                    // ... and shades it in the lanes too, when its exponent allows.
-                    if (chunkOpacity && shading && classify.gradient != nullptr &&
-                        shadingInLanes(fk.light)) {
-                        classify.shade = true;
-                        classify.light = fk.light;
-                        classify.viewX = static_cast<float>(ray.dirWorld.x);
-                        classify.viewY = static_cast<float>(ray.dirWorld.y);
-                        classify.viewZ = static_cast<float>(ray.dirWorld.z);
-                        classify.gradEps = static_cast<float>(fk.gradEps);
-                    }
                 }
                 // Runs of up to 64 cells: the hard mask and the TF hull thin them, and packing
                 // the survivors 16 to a vector pays for the cells a terminating ray samples past
@@ -302,24 +370,47 @@ inline void compositeCellsIn(const FrameKernel<T, V>& fk, const RayKernel<T>& ra
                 RunSamples s;
                 for (std::int64_t k = i0; k <= i1; k += runCells) {
                     const int n = static_cast<int>(std::min<std::int64_t>(runCells, i1 - k + 1));
-                    sampleRun(cr, k, n, hullLo, hullHi, classifyIn, s);
+                    sampleRun(chunk, k, n, hullLo, hullHi, classifyIn, s);
                     // Cells outside the hull classify to alpha 0 and add nothing: not in s.
-                    // Blocks: opened once when all candidates of the run lie in one of them.
-                    const bool oneBlock =
-                        !kBlocked || s.count == 0 ||
-                        contextBlockOf(k + s.cell[0]) == contextBlockOf(k + s.cell[s.count - 1]);
-                    if (kBlocked && oneBlock && s.count > 0) {
-                        blockRun->open(contextBlockOf(k + s.cell[0]), block);
-                    }
-                    for (int slot = 0; slot < s.count; ++slot) {
+                    // The ray terminated at slot `slot` (cell k + cell[slot]).
+                    auto terminate = [&](int slot) {
                         const int i = s.cell[slot];
+                        counters.cellsSampled += static_cast<std::uint64_t>(i + 1);
+                        counters.cellsTerminated +=
+                            static_cast<std::uint64_t>(cells.range.last - (k + i));
+                        return false;
+                    };
+                    for (int slot = 0; slot < s.count;) {
+                        const int i = s.cell[slot];
+                        // Cells of this slot's block: the run's cells before the next block.
+                        int cellLimit = kRunCells;
+                        if constexpr (kBlocked) {
+                            const std::int64_t j = contextBlockOf(k + i);
+                            blockRun->open(j, block);
+                            cellLimit = static_cast<int>(std::min<std::int64_t>(
+                                (j + 1) * kContextBlockCells - k, kRunCells));
+                        }
+                        if (slotsComplete && ((s.exact >> slot) & 1u) == 0) {
+                            bool crossed = false;
+                            slot = compositeSlots(s, slot, cellLimit, crossed);
+                            if (crossed) {
+                                // emit()'s tests of that cell, in its order.
+                                const int last = slot - 1;
+                                const T rayT = kBlocked ? acc.transmittance * block.transmittance
+                                                        : acc.transmittance;
+                                if (record.firstHitT == kInfinity && rayT <= T(0.5)) {
+                                    record.firstHitT = cells.cell(k + s.cell[last]).mid;
+                                }
+                                if (rayT <= fk.terminationEps) {
+                                    return terminate(last);
+                                }
+                            }
+                            continue;
+                        }
                         const Vec3<T> p(s.px[slot], s.py[slot], s.pz[slot]);
                         const std::int64_t kc = k + i;
                         const bool classified =
                             classifyIn != nullptr && ((s.exact >> slot) & 1u) == 0;
-                        if (!oneBlock) {
-                            blockRun->open(contextBlockOf(k + i), block);
-                        }
                         bool go = true;
                         if (!classified) {
                             go = body(cells.cell(kc), p, [&] { return cls(s.value[slot], p); });
@@ -337,14 +428,12 @@ inline void compositeCellsIn(const FrameKernel<T, V>& fk, const RayKernel<T>& ra
                                     return Vec4<T>(s.red[slot], s.green[slot], s.blue[slot],
                                                    s.opacity[slot]);
                                 },
-                                cr.mask != nullptr);
+                                chunk.mask != nullptr);
                         }
                         if (!go) {
-                            counters.cellsSampled += static_cast<std::uint64_t>(i + 1);
-                            counters.cellsTerminated +=
-                                static_cast<std::uint64_t>(cells.range.last - (k + i));
-                            return false;
+                            return terminate(slot);
                         }
+                        ++slot;
                     }
                     counters.cellsSampled += static_cast<std::uint64_t>(n);
                 }

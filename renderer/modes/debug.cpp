@@ -22,7 +22,7 @@ RgbaT<T> debugPixel(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, const 
             RayRecord rec;
             for (const Segment& s : segs) {
                 if (s.role == SegmentRole::Focal) {
-                    integrateFocal(fk, ray, s, acc, counters, rec);
+                    integrateFocal(fk, ray, s, acc, counters, rec, PixelBlocks{});
                 } else {
                     integrateContext(fk, ray, s, acc, counters, rec, PixelBlocks{});
                 }
@@ -67,7 +67,7 @@ RgbaT<T> debugPixel(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, const 
             RayRecord rec;
             for (const Segment& s : segs) {
                 if (s.role == SegmentRole::Focal) {
-                    integrateFocal(fk, ray, s, acc, local, rec);
+                    integrateFocal(fk, ray, s, acc, local, rec, PixelBlocks{});
                 } else {
                     integrateContext(fk, ray, s, acc, local, rec, PixelBlocks{});
                 }

@@ -30,11 +30,12 @@ void integrateContext(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, cons
 
 template <typename T, typename V>
 void integrateFocal(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, const Segment& seg,
-                    AccumulatorT<T>& acc, FrameCounters& counters, RayRecord& record) {
+                    AccumulatorT<T>& acc, FrameCounters& counters, RayRecord& record,
+                    const PixelBlocks& blocks) {
     switch (fk.foc.mode) {
         case FocalMode::Dvr:
             integrateDvr(fk, ray, seg, fk.focal, fk.focalSkip, fk.foc.shading, acc, counters,
-                         record, nullptr);
+                         record, &blocks);
             return;
         case FocalMode::Mip:
             integrateMip(fk, ray, seg, acc, counters, record);
@@ -51,7 +52,7 @@ void integrateFocal(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, const 
                                          RayRecord&, const PixelBlocks&);                  \
     template void integrateFocal<T, V>(const FrameKernel<T, V>&, const RayKernel<T>&,      \
                                        const Segment&, AccumulatorT<T>&, FrameCounters&,   \
-                                       RayRecord&);
+                                       RayRecord&, const PixelBlocks&);
 FOCAL_KERNEL_INSTANTIATE(FOCAL_INST_MODES)
 
 }  // namespace focal::kernel

@@ -29,10 +29,12 @@ void integrateContext(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, cons
                       AccumulatorT<T>& acc, FrameCounters& counters, RayRecord& record,
                       const PixelBlocks& blocks);
 
-// Focal segment by foc.mode: the only switch on FocalMode.
+// Focal segment by foc.mode: the only switch on FocalMode. blocks: as for the context; `dvr`
+// composites in blocks too (the cache keeps those wholly inside the focal interval).
 template <typename T, typename V>
 void integrateFocal(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, const Segment& seg,
-                    AccumulatorT<T>& acc, FrameCounters& counters, RayRecord& record);
+                    AccumulatorT<T>& acc, FrameCounters& counters, RayRecord& record,
+                    const PixelBlocks& blocks);
 
 // A debug view of the ray's segments (DebugView != None): an opaque grey or false-colour value.
 template <typename T, typename V>
@@ -42,7 +44,7 @@ RgbaT<T> debugPixel(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, const 
 // ---- the mode integrators (modes/<mode>.cpp) ----
 // Emission-absorption over the cells (METHOD §4) with a region's classifier; skipDistance:
 // per-brick table for skipping (null: no skipping). Used by context `dvr` and focal `dvr`.
-// blocks: null for the focal region, the pixel's view for the context (composite_loop.h).
+// blocks: the pixel's view (composite_loop.h).
 template <typename T, typename V>
 void integrateDvr(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, const Segment& seg,
                   const Classifier<T>& cls, const std::uint8_t* skipDistance, bool shading,

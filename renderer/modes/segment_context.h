@@ -439,6 +439,9 @@ inline bool walkVisibleCells(const RayKernel<T>& ray, const SegmentCells& cells,
         return visitRun(cells, kFrom, kTo);
     }
     const BrickWalk<T> walk(*bricks, ray);
+    // The DDA of a visible run looks no further than the cells asked for (a recast walks short
+    // stretches of a long ray: to the segment's end it cost 8 % of a focal move, measured).
+    const double tTo = kTo < cells.range.last ? std::min(cells.b, cells.lat.tau(kTo + 1)) : cells.b;
     for (std::int64_t k = kFrom; k <= kTo;) {
         const ivec3 bk = walk.brickAt(ray.at(cells.cell(k).mid));
         const int dist = skipDistance[bricks->brickId(bk.x, bk.y, bk.z)];
@@ -447,8 +450,8 @@ inline bool walkVisibleCells(const RayKernel<T>& ray, const SegmentCells& cells,
             // Consecutive visible bricks make one run (whole chunks for the SIMD sampler),
             // followed by an incremental DDA until the first brick it may skip.
             ++counters.bricksVisited;
-            kEnd = std::min(
-                kTo, cells.runEnd(k, walk.visibleRunEnd(bk, cells.b, skipDistance, counters)));
+            kEnd =
+                std::min(kTo, cells.runEnd(k, walk.visibleRunEnd(bk, tTo, skipDistance, counters)));
             if (!visitRun(cells, k, kEnd)) {
                 return false;
             }

@@ -718,6 +718,17 @@ __attribute__((target("avx512f"))) void sampleAlongAvx512(const ChunkRay& r, con
     _mm512_mask_storeu_ps(value, live, valueLanes(r, cl, live));
 }
 
+// Packs the `lanes` of v to dst[0 ...] by a compress into a register and a plain 16-lane store
+// (dst has room for 16 after the packed count): a compress straight to memory is microcoded on
+// AMD Zen 4 and cost more than the gathers here (measured, docs/RENDERING.md).
+__attribute__((target("avx512f"))) inline void appendLanes(float* dst, __mmask16 lanes, __m512 v) {
+    _mm512_storeu_ps(dst, _mm512_maskz_compress_ps(lanes, v));
+}
+__attribute__((target("avx512f"))) inline void appendLanes(std::int32_t* dst, __mmask16 lanes,
+                                                           __m512i v) {
+    _mm512_storeu_si512(dst, _mm512_maskz_compress_epi32(lanes, v));
+}
+
 // sampleRun: three packing stages so that each gather works on up to 16 useful lanes.
 //   A: positions of every cell, the hard mask; the cells that pass are packed.
 //   B: values of the packed cells; the candidates (hull test) are packed again, into `out`.
@@ -736,11 +747,11 @@ __attribute__((target("avx512f"))) void sampleRunAvx512(const ChunkRay& r, std::
         const __m512 v = valueLanes(r, cornerLanes(r, px, py, pz), lanes);
         const __mmask16 lo = _mm512_mask_cmp_ps_mask(lanes, v, _mm512_set1_ps(valueLo), _CMP_GE_OQ);
         const __mmask16 cand = _mm512_mask_cmp_ps_mask(lo, v, _mm512_set1_ps(valueHi), _CMP_LE_OQ);
-        _mm512_mask_compressstoreu_ps(out.px + nB, cand, px);
-        _mm512_mask_compressstoreu_ps(out.py + nB, cand, py);
-        _mm512_mask_compressstoreu_ps(out.pz + nB, cand, pz);
-        _mm512_mask_compressstoreu_ps(out.value + nB, cand, v);
-        _mm512_mask_compressstoreu_epi32(cellB + nB, cand, cell);
+        appendLanes(out.px + nB, cand, px);
+        appendLanes(out.py + nB, cand, py);
+        appendLanes(out.pz + nB, cand, pz);
+        appendLanes(out.value + nB, cand, v);
+        appendLanes(cellB + nB, cand, cell);
         nB += std::popcount(static_cast<unsigned>(cand));
     };
     // B on fewer lanes than pay for gathers: the scalar twin.
@@ -799,11 +810,10 @@ __attribute__((target("avx512f"))) void sampleRunAvx512(const ChunkRay& r, std::
             __m512 px, py, pz;
             positionLanes(r, k0 + g, px, py, pz);
             const auto lanes = static_cast<__mmask16>(live & nearestMaskLanes(r, px, py, pz, live));
-            _mm512_mask_compressstoreu_ps(ax + nA, lanes, px);
-            _mm512_mask_compressstoreu_ps(ay + nA, lanes, py);
-            _mm512_mask_compressstoreu_ps(az + nA, lanes, pz);
-            _mm512_mask_compressstoreu_epi32(cellA + nA, lanes,
-                                             _mm512_add_epi32(iota, _mm512_set1_epi32(g)));
+            appendLanes(ax + nA, lanes, px);
+            appendLanes(ay + nA, lanes, py);
+            appendLanes(az + nA, lanes, pz);
+            appendLanes(cellA + nA, lanes, _mm512_add_epi32(iota, _mm512_set1_epi32(g)));
             nA += std::popcount(static_cast<unsigned>(lanes));
         }
         for (int s = 0; s < nA; s += kChunkCells) {

@@ -89,10 +89,11 @@ constexpr int kRunCells = 64;
 struct RunSamples {
     int count = 0;
     std::uint8_t cell[kRunCells];
-    float px[kRunCells];
-    float py[kRunCells];
-    float pz[kRunCells];
-    float value[kRunCells];
+    // kChunkCells more: the AVX-512 path packs by whole-vector stores
+    float px[kRunCells + kChunkCells];
+    float py[kRunCells + kChunkCells];
+    float pz[kRunCells + kChunkCells];
+    float value[kRunCells + kChunkCells];
     float red[kRunCells];
     float green[kRunCells];
     float blue[kRunCells];

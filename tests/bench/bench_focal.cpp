@@ -181,6 +181,7 @@ void bmIncrementalMove(benchmark::State& state) {
     r.render(inputs(&previous), settings, img, st);
     const std::uint64_t fullRays = st.counters.raysCast;
     std::vector<double> cached;
+    std::vector<double> focalCached;
     std::vector<double> ms;
     std::vector<double> rays;
     std::size_t k = 1;
@@ -190,6 +191,7 @@ void bmIncrementalMove(benchmark::State& state) {
         ++k;
         r.recastFocal(inputs(&next), settings, &previous, img, st);
         cached.push_back(static_cast<double>(st.counters.contextBlocksCached));
+        focalCached.push_back(static_cast<double>(st.counters.focalBlocksCached));
         state.SetIterationTime(st.frameMs * 1e-3);
         ms.push_back(st.frameMs);
         rays.push_back(static_cast<double>(st.counters.raysCast));
@@ -198,6 +200,7 @@ void bmIncrementalMove(benchmark::State& state) {
     report(state, ms, cpu0, st, static_cast<std::uint64_t>(median(rays)));
     state.counters["full_frame_rays"] = static_cast<double>(fullRays);
     state.counters["blocks_cached"] = median(cached);
+    state.counters["focal_blocks_cached"] = median(focalCached);
     state.counters["cache_MiB"] = static_cast<double>(cache.memoryBytes()) / (1024.0 * 1024.0);
     state.counters["move_px"] = 5.0;
     state.SetLabel(s.volumeName);

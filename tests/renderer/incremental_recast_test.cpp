@@ -202,6 +202,7 @@ std::uint64_t runScript(ContextMode mode, bool cache = false,
     FrameStats stats;
     r.render(cachedInputsOf(st), settingsOf(st), incremental, stats);
     std::uint64_t blocksCached = 0;
+    std::uint64_t focalBlocksCached = 0;
     std::uint64_t terminated = 0;
     int steps = 0;
     std::uint64_t fullRays = 0;
@@ -220,6 +221,7 @@ std::uint64_t runScript(ContextMode mode, bool cache = false,
             r.recastFocal(cachedIn, s, previous, incremental, inc);
         }
         blocksCached += inc.counters.contextBlocksCached;
+        focalBlocksCached += inc.counters.focalBlocksCached;
         Image full(kSize, kSize, true);
         FrameStats fs;
         r.render(in, s, full, fs);
@@ -243,11 +245,17 @@ std::uint64_t runScript(ContextMode mode, bool cache = false,
     EXPECT_GT(recastRays, 0u);
     if (!cache) {
         EXPECT_EQ(blocksCached, 0u);
+        EXPECT_EQ(focalBlocksCached, 0u);
     } else if ((mode == ContextMode::Boundary || mode == ContextMode::Dvr) &&
                terminationEps < 1.0f) {
         // The recasts merged context blocks from the cache instead of re-integrating them (with
         // eps = 1 every block is one where the ray might stop: all are integrated).
         EXPECT_GT(blocksCached, 0u) << toString(mode);
+        // ... and focal blocks wholly inside both the old and the new focal interval (which an
+        // opaque context in front hides).
+        if (contextTf == nullptr) {
+            EXPECT_GT(focalBlocksCached, 0u) << toString(mode);
+        }
         EXPECT_TRUE(blockCache.valid());
         EXPECT_GT(blockCache.blockCount(), 0u);
     }
@@ -362,7 +370,7 @@ TEST(IncrementalRecast, ContextCacheOnlyServesItsOwnKey) {
     const Scene& sc = phantomScene();
     CpuRenderer r;
     const FocalShape sphere(Pose{sc.volume->centreWorld(), {1, 0, 0, 0}, dvec3(50.0)}, Sphere{});
-    const PixelMask mask = focalFootprint(&sphere, sc.camera, kSize, kSize);
+    PixelMask mask = focalFootprint(&sphere, sc.camera, kSize, kSize);
     RenderSettings s;
     ContextBlockCache cache;
     RenderInputs in = sc.inputs();
@@ -389,33 +397,61 @@ TEST(IncrementalRecast, ContextCacheOnlyServesItsOwnKey) {
                 }
             }
         }
-        return ms.counters.contextBlocksCached;
+        return ms.counters;
     };
-    EXPECT_GT(maskedBlocks(in, s), 0u);
+    auto contextBlocks = [&](const RenderInputs& i, const RenderSettings& rs) {
+        return maskedBlocks(i, rs).contextBlocksCached;
+    };
+    EXPECT_GT(contextBlocks(in, s), 0u);
     RenderSettings kn = s;
     kn.context.boundary.kn = 0.6f;
-    EXPECT_EQ(maskedBlocks(in, kn), 0u);
+    EXPECT_EQ(contextBlocks(in, kn), 0u);
     RenderSettings step = s;
     step.sampling.stepMm = 0.7f;
-    EXPECT_EQ(maskedBlocks(in, step), 0u);
+    EXPECT_EQ(contextBlocks(in, step), 0u);
     TransferFunction tf = *in.contextTf;
     tf.points.back().alpha *= 0.5f;
     RenderInputs otherTf = in;
     otherTf.contextTf = &tf;
-    EXPECT_EQ(maskedBlocks(otherTf, s), 0u);
+    EXPECT_EQ(contextBlocks(otherTf, s), 0u);
     Camera moved = sc.camera;
     moved.eyeMm.x += 1.0;
     RenderInputs otherCamera = in;
     otherCamera.camera = &moved;
-    EXPECT_EQ(maskedBlocks(otherCamera, s), 0u);
-    EXPECT_GT(maskedBlocks(in, s), 0u);  // still there for its own key
+    EXPECT_EQ(contextBlocks(otherCamera, s), 0u);
+    EXPECT_GT(contextBlocks(in, s), 0u);  // still there for its own key
 
     ContextBlockCache tiny(10);  // far fewer blocks than the frame has
     in.contextCache = &tiny;
     r.render(in, s, img, st);
     EXPECT_FALSE(tiny.valid());
     EXPECT_EQ(tiny.blockCount(), 0u);
-    EXPECT_EQ(maskedBlocks(in, s), 0u);
+    EXPECT_EQ(contextBlocks(in, s), 0u);
+
+    // Focal blocks: kept for their focal TF only; the context ones survive a focal TF edit. (A
+    // sphere whose chords hold whole blocks: the 50 mm one's hold next to none.)
+    const FocalShape big(Pose{sc.volume->centreWorld(), {1, 0, 0, 0}, dvec3(110.0)}, Sphere{});
+    mask = focalFootprint(&big, sc.camera, kSize, kSize);
+    in.focalShape = &big;
+    in.contextCache = &cache;
+    r.render(in, s, img, st);
+    const FrameCounters same = maskedBlocks(in, s);
+    EXPECT_GT(same.focalBlocksCached, 0u);
+    EXPECT_GT(same.contextBlocksCached, 0u);
+    TransferFunction fainter = *in.focalTf;
+    for (TfPoint& p : fainter.points) {
+        p.alpha *= 0.5f;
+    }
+    RenderInputs otherFocal = in;
+    otherFocal.focalTf = &fainter;
+    const FrameCounters edited = maskedBlocks(otherFocal, s);
+    EXPECT_EQ(edited.focalBlocksCached, 0u);
+    EXPECT_GT(edited.contextBlocksCached, 0u);
+    EXPECT_GT(maskedBlocks(otherFocal, s).focalBlocksCached, 0u);  // stored for the new TF
+    EXPECT_EQ(maskedBlocks(in, s).focalBlocksCached, 0u);          // the old ones were dropped
+    RenderSettings mip = s;
+    mip.focal.mode = FocalMode::Mip;
+    EXPECT_EQ(maskedBlocks(in, mip).focalBlocksCached, 0u);  // mip keeps no blocks
 }
 
 // The footprint is the renderer's per-pixel test: equal to brute force, including past the image

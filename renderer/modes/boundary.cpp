@@ -69,7 +69,7 @@ void integrateBoundary(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, con
                                       b.softMask,
                                       fk.features->hasGradient()};
     compositeCells(fk, ray, seg, fk.context, fk.contextSkip, fk.ctx.shading, policy, acc, counters,
-                   record, &blocks);
+                   record, blocks);
 }
 
 #define FOCAL_INST_BOUNDARY(T, V)                                                           \

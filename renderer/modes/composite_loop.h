@@ -16,8 +16,9 @@
 
 namespace focal::kernel {
 
-// One context segment's walk over its blocks (see compositeCells): which blocks are merged from
-// the pixel's cache, which are integrated (in stretches of consecutive blocks), and the stores.
+// One segment's walk over its blocks, context or focal (see compositeCells): which blocks are
+// merged from the pixel's cache, which are integrated (in stretches of consecutive blocks), and
+// the stores.
 template <typename T>
 class ContextBlockRun {
 public:
@@ -173,29 +174,26 @@ private:
 // The float / int16 path samples interior cells in packed runs (sampleRun, bit for bit the
 // scalar f) and composites them in order, so the picture is the same with SIMD on or off.
 //
-// blocks: null for a focal segment (cells composite straight into acc); for a context segment the
-// block scheme of ContextBlockCache: each block of kContextBlockCells cells composites from (0, 1)
-// and merges into acc; the ray's T at a cell is T_acc * T_block, which early termination and the
-// first hit test. With blocks->values, known blocks wholly inside the segment are merged from the
-// cache when T_acc * T_block crosses neither threshold in them (T_block only falls along a block,
-// so its final value tells), else integrated: bit for bit what integrating them all gives. The
-// blocks integrated whole are stored (a terminated one depends on T_acc and is not).
-// kBlocked: blocks != null (a compile-time copy of the test, so that the focal loop keeps its
-// accumulator in registers and the context loop its block's).
-template <bool kBlocked, typename T, typename V, typename Policy>
-inline void compositeCellsIn(const FrameKernel<T, V>& fk, const RayKernel<T>& ray,
-                             const Segment& seg, const Classifier<T>& cls,
-                             const std::uint8_t* skipDistance, bool shading, const Policy& policy,
-                             AccumulatorT<T>& acc, FrameCounters& counters, RayRecord& record,
-                             const PixelBlocks* blocks) {
+// blocks: the pixel's view of the ContextBlockCache (values null: none). Context and focal
+// segments alike composite in its blocks: each block of kContextBlockCells cells composites from
+// (0, 1) and merges into acc; the ray's T at a cell is T_acc * T_block, which early termination and
+// the first hit test. With blocks.values, known blocks wholly inside the segment are merged from
+// the cache when T_acc * T_block crosses neither threshold in them (T_block only falls along a
+// block, so its final value tells), else integrated: bit for bit what integrating them all gives.
+// The blocks integrated whole are stored (a terminated one depends on T_acc and is not).
+template <typename T, typename V, typename Policy>
+inline void compositeCells(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, const Segment& seg,
+                           const Classifier<T>& cls, const std::uint8_t* skipDistance, bool shading,
+                           const Policy& policy, AccumulatorT<T>& acc, FrameCounters& counters,
+                           RayRecord& record, const PixelBlocks& blocks) {
     const T factor = static_cast<T>(seg.opacityFactor);
     if (!(factor > T(0))) {
         return;
     }
     const double invHRef = 1.0 / static_cast<double>(cls.hRefMm);
-    // The block being composited (context), or acc itself (focal).
+    // The block being composited; merged into acc when the next one opens.
     AccumulatorT<T> block;
-    AccumulatorT<T>& target = kBlocked ? block : acc;
+    AccumulatorT<T>& target = block;
     // A classified cell: shade, composite, note the hit; false when the ray terminates.
     // shaded: col is already lit (the chunk shaded it, bit for bit as below).
     // midOf() -> double: the cell's midpoint, asked for only when it becomes the first hit (the
@@ -213,7 +211,7 @@ inline void compositeCellsIn(const FrameKernel<T, V>& fk, const RayKernel<T>& ra
         }
         target.add(col, alpha);
         // The ray's T: acc's, times the open block's (what merging it would give, same rounding).
-        const T rayT = kBlocked ? acc.transmittance * block.transmittance : acc.transmittance;
+        const T rayT = acc.transmittance * block.transmittance;
         if (record.firstHitT == kInfinity && rayT <= T(0.5)) {
             record.firstHitT = midOf();
         }
@@ -257,14 +255,10 @@ inline void compositeCellsIn(const FrameKernel<T, V>& fk, const RayKernel<T>& ra
             hullHi = pos.back().hi + (1e-5f * std::fabs(pos.back().hi) + 1e-5f);
         }
     }
-    // Context blocks: the block a cell is composited in is opened (the previous one merged) just
-    // before the cell; null for the focal region.
+    // The block a cell is composited in is opened (the previous one merged) just before the cell.
     ContextBlockRun<T>* blockRun = nullptr;
     // visitCells over k0..k1, opening each block where its cells start.
     auto scalarCells = [&](const SegmentCells& cells, std::int64_t k0, std::int64_t k1) {
-        if constexpr (!kBlocked) {
-            return visitCells(ray, cells, k0, k1, counters, visit);
-        }
         for (std::int64_t k = k0; k <= k1;) {
             const std::int64_t j = contextBlockOf(k);
             const std::int64_t kEnd = std::min(k1, (j + 1) * kContextBlockCells - 1);
@@ -324,8 +318,8 @@ inline void compositeCellsIn(const FrameKernel<T, V>& fk, const RayKernel<T>& ra
     auto compositeSlots = [&](const RunSamples& s, int slot, int cellLimit, bool& crossed) {
         T cr = target.colour.x, cg = target.colour.y, cb = target.colour.z;
         T t = target.transmittance;
-        // The ray's T is accT * t (blocks) or t; accT does not change inside one block.
-        const T accT = kBlocked ? acc.transmittance : T(1);
+        // The ray's T is accT * t; accT does not change inside one block.
+        const T accT = acc.transmittance;
         const T eps = fk.terminationEps;
         const T thr = record.firstHitT == kInfinity ? std::max(T(0.5), eps) : eps;
         crossed = false;
@@ -342,7 +336,7 @@ inline void compositeCellsIn(const FrameKernel<T, V>& fk, const RayKernel<T>& ra
             cg += w * s.green[slot];
             cb += w * s.blue[slot];
             t *= (T(1) - a);
-            const T rayT = kBlocked ? accT * t : t;
+            const T rayT = accT * t;
             if (rayT <= thr) {
                 crossed = true;
                 ++slot;
@@ -383,21 +377,17 @@ inline void compositeCellsIn(const FrameKernel<T, V>& fk, const RayKernel<T>& ra
                     for (int slot = 0; slot < s.count;) {
                         const int i = s.cell[slot];
                         // Cells of this slot's block: the run's cells before the next block.
-                        int cellLimit = kRunCells;
-                        if constexpr (kBlocked) {
-                            const std::int64_t j = contextBlockOf(k + i);
-                            blockRun->open(j, block);
-                            cellLimit = static_cast<int>(std::min<std::int64_t>(
-                                (j + 1) * kContextBlockCells - k, kRunCells));
-                        }
+                        const std::int64_t j = contextBlockOf(k + i);
+                        blockRun->open(j, block);
+                        const int cellLimit = static_cast<int>(
+                            std::min<std::int64_t>((j + 1) * kContextBlockCells - k, kRunCells));
                         if (slotsComplete && ((s.exact >> slot) & 1u) == 0) {
                             bool crossed = false;
                             slot = compositeSlots(s, slot, cellLimit, crossed);
                             if (crossed) {
                                 // emit()'s tests of that cell, in its order.
                                 const int last = slot - 1;
-                                const T rayT = kBlocked ? acc.transmittance * block.transmittance
-                                                        : acc.transmittance;
+                                const T rayT = acc.transmittance * block.transmittance;
                                 if (record.firstHitT == kInfinity && rayT <= T(0.5)) {
                                     record.firstHitT = cells.cell(k + s.cell[last]).mid;
                                 }
@@ -442,34 +432,16 @@ inline void compositeCellsIn(const FrameKernel<T, V>& fk, const RayKernel<T>& ra
         }
         return scalarCells(cells, k0, k1);
     };
-    if constexpr (!kBlocked) {
-        walkVisibleCells(ray, seg.t0, seg.t1, fk.bricks, skipDistance, counters, visitRun);
-        return;
-    }
     const SegmentCells cells(ray.lattice, seg.t0, seg.t1);
     if (cells.range.empty()) {
         return;
     }
-    ContextBlockRun<T> run(*blocks, ray.lattice, seg, acc, fk.terminationEps, counters, record);
+    ContextBlockRun<T> run(blocks, ray.lattice, seg, acc, fk.terminationEps, counters, record);
     blockRun = &run;
     run.integrate(cells, block, [&](std::int64_t kFrom, std::int64_t kTo) {
         return walkVisibleCells(ray, cells, kFrom, kTo, fk.bricks, skipDistance, counters,
                                 visitRun);
     });
-}
-
-template <typename T, typename V, typename Policy>
-inline void compositeCells(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, const Segment& seg,
-                           const Classifier<T>& cls, const std::uint8_t* skipDistance, bool shading,
-                           const Policy& policy, AccumulatorT<T>& acc, FrameCounters& counters,
-                           RayRecord& record, const PixelBlocks* blocks) {
-    if (blocks != nullptr) {
-        compositeCellsIn<true>(fk, ray, seg, cls, skipDistance, shading, policy, acc, counters,
-                               record, blocks);
-    } else {
-        compositeCellsIn<false>(fk, ray, seg, cls, skipDistance, shading, policy, acc, counters,
-                                record, blocks);
-    }
 }
 
 }  // namespace focal::kernel

@@ -25,7 +25,7 @@ template <typename T, typename V>
 void integrateDvr(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, const Segment& seg,
                   const Classifier<T>& cls, const std::uint8_t* skipDistance, bool shading,
                   AccumulatorT<T>& acc, FrameCounters& counters, RayRecord& record,
-                  const PixelBlocks* blocks) {
+                  const PixelBlocks& blocks) {
     compositeCells(fk, ray, seg, cls, skipDistance, shading, PlainPolicy{}, acc, counters, record,
                    blocks);
 }
@@ -34,7 +34,7 @@ void integrateDvr(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, const Se
     template void integrateDvr<T, V>(const FrameKernel<T, V>&, const RayKernel<T>&,             \
                                      const Segment&, const Classifier<T>&, const std::uint8_t*, \
                                      bool, AccumulatorT<T>&, FrameCounters&, RayRecord&,        \
-                                     const PixelBlocks*);
+                                     const PixelBlocks&);
 FOCAL_KERNEL_INSTANTIATE(FOCAL_INST_DVR)
 
 }  // namespace focal::kernel

@@ -21,7 +21,7 @@ void integrateContext(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, cons
             return;
         case ContextMode::Dvr:
             integrateDvr(fk, ray, seg, fk.context, fk.contextSkip, fk.ctx.shading, acc, counters,
-                         record, &blocks);
+                         record, blocks);
             return;
         case ContextMode::Off:
             return;
@@ -35,7 +35,7 @@ void integrateFocal(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, const 
     switch (fk.foc.mode) {
         case FocalMode::Dvr:
             integrateDvr(fk, ray, seg, fk.focal, fk.focalSkip, fk.foc.shading, acc, counters,
-                         record, &blocks);
+                         record, blocks);
             return;
         case FocalMode::Mip:
             integrateMip(fk, ray, seg, acc, counters, record);

@@ -49,7 +49,7 @@ template <typename T, typename V>
 void integrateDvr(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, const Segment& seg,
                   const Classifier<T>& cls, const std::uint8_t* skipDistance, bool shading,
                   AccumulatorT<T>& acc, FrameCounters& counters, RayRecord& record,
-                  const PixelBlocks* blocks);
+                  const PixelBlocks& blocks);
 // Context `boundary`: Eq. 1 on mask voxels with the silhouette term (METHOD §5).
 template <typename T, typename V>
 void integrateBoundary(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, const Segment& seg,

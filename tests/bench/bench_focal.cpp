@@ -152,8 +152,9 @@ void bmContextOff(benchmark::State& state) {
 
 // 50 scripted 5-px moves of a 100-px sphere over boundary context: each iteration recasts the
 // old and the new footprint into the previous full-quality image (an incremental frame). Arg 1:
-// with the workbench's ContextBlockCache (the context blocks no focal interval cuts are merged
-// from it), 0: without (every recast ray re-integrates its whole context).
+// with the workbench's ContextBlockCache (the context blocks no focal interval cuts, and the focal
+// blocks inside both intervals, are merged from it), 0: without (every recast ray re-integrates
+// its whole context and focal interval).
 void bmIncrementalMove(benchmark::State& state) {
     const Setup& s = setup();
     ContextBlockCache cache;

@@ -2,7 +2,6 @@
 // `focal --script`, then checks pixels of its screenshots: the cross cursor where the click put it,
 // the window/level preset changing the grey levels, focal drags, high-DPI scale 2 (FOCAL_UI_SCALE).
 #include <gtest/gtest.h>
-#include <stb_image.h>
 
 #include <cmath>
 #include <cstdlib>
@@ -11,13 +10,17 @@
 #include <sstream>
 #include <string>
 
+#include "tests/app/screenshot.h"
 #include "tests/test_util.h"
 
 namespace {
 
-struct Rect {
-    double x = 0, y = 0, w = 0, h = 0;
-};
+using focal::test::Footprint;
+using focal::test::footprint;
+using focal::test::Png;
+using focal::test::readPng;
+using focal::test::Rect;
+
 struct ViewLayout {
     int slice = 0;
     Rect panel, image;
@@ -52,25 +55,6 @@ std::map<std::string, ViewLayout> readLayout(const std::string& path) {
         views[name] = v;
     }
     return views;
-}
-
-struct Png {
-    int w = 0, h = 0;
-    std::vector<unsigned char> rgb;
-    const unsigned char* at(int x, int y) const {
-        return &rgb[(std::size_t(y) * std::size_t(w) + std::size_t(x)) * 3];
-    }
-};
-
-Png readPng(const std::string& path) {
-    Png png;
-    int n = 0;
-    unsigned char* data = stbi_load(path.c_str(), &png.w, &png.h, &n, 3);
-    if (data != nullptr) {
-        png.rgb.assign(data, data + std::size_t(png.w) * std::size_t(png.h) * 3);
-        stbi_image_free(data);
-    }
-    return png;
 }
 
 bool isCursor(const unsigned char* p) {
@@ -177,41 +161,6 @@ TEST(GuiScript, ClickSliceMovesTheCrossCursorAndWindowChangesGrey) {
     const double greyB = meanGrey(shotB, axB.image);
     EXPECT_GT(greyA, 40.0);
     EXPECT_LT(greyB, greyA - 20.0);
-}
-
-// Lit = differs from the 3D view's background (0.03, 0.03, 0.05 linear -> bytes 8, 8, 13).
-bool isLit(const unsigned char* p) {
-    return std::abs(int(p[0]) - 8) + std::abs(int(p[1]) - 8) + std::abs(int(p[2]) - 13) > 24;
-}
-
-struct Footprint {
-    long count = 0;
-    long outside = 0;  // lit pixels outside the given rect (grown by 1 px)
-    double cx = 0.0;
-    double cy = 0.0;
-};
-
-Footprint footprint(const Png& png, const Rect& view, const Rect& bounds) {
-    Footprint f;
-    for (int y = int(view.y); y < int(view.y + view.h); ++y) {
-        for (int x = int(view.x); x < int(view.x + view.w); ++x) {
-            if (!isLit(png.at(x, y))) {
-                continue;
-            }
-            ++f.count;
-            f.cx += x;
-            f.cy += y;
-            if (x < bounds.x - 1 || x > bounds.x + bounds.w || y < bounds.y - 1 ||
-                y > bounds.y + bounds.h) {
-                ++f.outside;
-            }
-        }
-    }
-    if (f.count > 0) {
-        f.cx /= double(f.count);
-        f.cy /= double(f.count);
-    }
-    return f;
 }
 
 std::string runFocal(const focal::test::TempDir& dir, const std::string& scriptText, int& rc) {

@@ -2,7 +2,6 @@
 // `focal render` bit for bit, label objects and a loaded session's label file included (another
 // volume's sidecar warns); A/B metrics equal `focal compare`; turntable; --ui-scale; xdotool input.
 #include <gtest/gtest.h>
-#include <stb_image.h>
 
 #include <cmath>
 #include <cstdint>
@@ -16,13 +15,17 @@
 
 #include "io/preset_io.h"
 #include "io/volume_loader.h"
+#include "tests/app/screenshot.h"
 #include "tests/test_util.h"
 
 namespace {
 
-struct Rect {
-    double x = 0, y = 0, w = 0, h = 0;
-};
+using focal::test::Footprint;
+using focal::test::footprint;
+using focal::test::isLit;
+using focal::test::Png;
+using focal::test::readPng;
+using focal::test::Rect;
 
 // The 3D view's panel, the focal bound and the named widgets of a screenshot's layout file.
 struct Layout {
@@ -57,25 +60,6 @@ Layout readLayout(const std::string& path) {
     return out;
 }
 
-struct Png {
-    int w = 0, h = 0;
-    std::vector<unsigned char> rgb;
-    const unsigned char* at(int x, int y) const {
-        return &rgb[(std::size_t(y) * std::size_t(w) + std::size_t(x)) * 3];
-    }
-};
-
-Png readPng(const std::string& path) {
-    Png png;
-    int n = 0;
-    unsigned char* data = stbi_load(path.c_str(), &png.w, &png.h, &n, 3);
-    if (data != nullptr) {
-        png.rgb.assign(data, data + std::size_t(png.w) * std::size_t(png.h) * 3);
-        stbi_image_free(data);
-    }
-    return png;
-}
-
 std::string readText(const std::string& path) {
     std::ifstream in(path);
     std::stringstream s;
@@ -85,41 +69,6 @@ std::string readText(const std::string& path) {
 
 int run(const std::string& command) {
     return std::system(command.c_str());
-}
-
-// Lit = differs from the 3D view's background (0.03, 0.03, 0.05 linear -> bytes 8, 8, 13).
-bool isLit(const unsigned char* p) {
-    return std::abs(int(p[0]) - 8) + std::abs(int(p[1]) - 8) + std::abs(int(p[2]) - 13) > 24;
-}
-
-struct Footprint {
-    long count = 0;
-    long outside = 0;
-    double cx = 0.0;
-    double cy = 0.0;
-};
-
-Footprint footprint(const Png& png, const Rect& view, const Rect& bounds) {
-    Footprint f;
-    for (int y = int(view.y); y < int(view.y + view.h); ++y) {
-        for (int x = int(view.x); x < int(view.x + view.w); ++x) {
-            if (!isLit(png.at(x, y))) {
-                continue;
-            }
-            ++f.count;
-            f.cx += x;
-            f.cy += y;
-            if (x < bounds.x - 1 || x > bounds.x + bounds.w || y < bounds.y - 1 ||
-                y > bounds.y + bounds.h) {
-                ++f.outside;
-            }
-        }
-    }
-    if (f.count > 0) {
-        f.cx /= double(f.count);
-        f.cy /= double(f.count);
-    }
-    return f;
 }
 
 // Pixels of the 3D view that differ between two screenshots.

@@ -505,13 +505,17 @@ void renderFrame(const RenderInputs& inputs, const RenderSettings& settings,
     stats.bricksVisible = f.bricksVisible;
     stats.setupMs = msSince(t0);
 
-    // The context block cache: a whole-image frame fills it anew, any other frame of the same
-    // key reads and updates it (values are bit-exact, so the image is the same either way).
+    // The block cache: a whole-image frame fills it anew, any other frame of the same key reads
+    // and updates it (values are bit-exact, so the image is the same either way). Used when the
+    // context composites in blocks (boundary, dvr) or the focal region does (dvr): with dmip, iso
+    // or no context it keeps the focal blocks alone.
     ContextBlockCache* cache = nullptr;
     bool cacheFresh = false;
     const ContextMode ctxMode = f.s.context.mode;
+    const bool contextBlocks = ctxMode == ContextMode::Boundary || ctxMode == ContextMode::Dvr;
+    const bool focalBlocks = f.shape != nullptr && f.s.focal.mode == FocalMode::Dvr;
     if (inputs.contextCache != nullptr && !f.doublePath && f.s.debug == DebugView::None &&
-        (ctxMode == ContextMode::Boundary || ctxMode == ContextMode::Dvr)) {
+        (contextBlocks || focalBlocks)) {
         const ContextCacheKey key = contextCacheKey(inputs, f, image.width(), image.height());
         const bool whole = mask == nullptr && region.x0 == 0 && region.y0 == 0 &&
                            region.x1 == image.width() && region.y1 == image.height();

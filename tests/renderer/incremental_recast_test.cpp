@@ -246,13 +246,16 @@ std::uint64_t runScript(ContextMode mode, bool cache = false,
     if (!cache) {
         EXPECT_EQ(blocksCached, 0u);
         EXPECT_EQ(focalBlocksCached, 0u);
-    } else if ((mode == ContextMode::Boundary || mode == ContextMode::Dvr) &&
-               terminationEps < 1.0f) {
+    } else if (terminationEps < 1.0f) {
         // The recasts merged context blocks from the cache instead of re-integrating them (with
-        // eps = 1 every block is one where the ray might stop: all are integrated).
-        EXPECT_GT(blocksCached, 0u) << toString(mode);
+        // eps = 1 every block is one where the ray might stop: all are integrated) ...
+        if (mode == ContextMode::Boundary || mode == ContextMode::Dvr) {
+            EXPECT_GT(blocksCached, 0u) << toString(mode);
+        } else {
+            EXPECT_EQ(blocksCached, 0u) << toString(mode);  // dmip, iso, off keep none
+        }
         // ... and focal blocks wholly inside both the old and the new focal interval (which an
-        // opaque context in front hides).
+        // opaque context in front hides), whatever the context mode.
         if (contextTf == nullptr) {
             EXPECT_GT(focalBlocksCached, 0u) << toString(mode);
         }
@@ -319,8 +322,15 @@ TEST(IncrementalRecast, WithContextCacheEqualsFullRenderWhenRaysStopAtTheFirstCe
         EXPECT_GT(test::imageAlphaSum(on), 10.0) << toString(mode);
     }
 }
+// Context modes that keep no blocks of their own: the cache keeps the focal dvr blocks alone.
 TEST(IncrementalRecast, WithContextCacheEqualsFullRenderIso) {
-    runScript(ContextMode::Iso, true);  // a mode that keeps no blocks: the cache is not used
+    runScript(ContextMode::Iso, true);
+}
+TEST(IncrementalRecast, WithContextCacheEqualsFullRenderDmip) {
+    runScript(ContextMode::Dmip, true);
+}
+TEST(IncrementalRecast, WithContextCacheEqualsFullRenderContextOff) {
+    runScript(ContextMode::Off, true);
 }
 
 TEST(IncrementalRecast, MaskedRenderWritesOnlyMaskPixels) {

@@ -164,7 +164,11 @@ void bmIncrementalMove(benchmark::State& state) {
         in.contextCache = cachePtr;
         return in;
     };
-    const RenderSettings settings = workbenchDefaults();  // boundary context, default step
+    // boundary context (the workbench's default) or, arg 2 = 1, dmip context, default step
+    RenderSettings settings = workbenchDefaults();
+    if (state.range(1) != 0) {
+        settings.context.mode = ContextMode::Dmip;
+    }
     const CameraFrame cf = cameraFrame(s.camera, kSize, kSize);
     const double stepMm = 5.0 * s.mmPerPixelAtCentre;
     // Right, down, left, up, right: 10 moves each, in the screen plane.
@@ -241,8 +245,16 @@ BENCHMARK(bmContextOff)
     ->Iterations(500);
 BENCHMARK(bmIncrementalMove)
     ->Name("focal/boundary_move_5px_sphere_100px_incremental_cache")
-    ->Arg(0)
-    ->Arg(1)
+    ->Args({0, 0})
+    ->Args({1, 0})
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(50);
+// The same moves over dmip context, whose cache keeps the focal blocks alone.
+BENCHMARK(bmIncrementalMove)
+    ->Name("focal/dmip_move_5px_sphere_100px_incremental_cache")
+    ->Args({0, 1})
+    ->Args({1, 1})
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond)
     ->Iterations(50);

@@ -507,12 +507,13 @@ void renderFrame(const RenderInputs& inputs, const RenderSettings& settings,
 
     // The block cache: a whole-image frame fills it anew, any other frame of the same key reads
     // and updates it (values are bit-exact, so the image is the same either way). Used when the
-    // context composites in blocks (boundary, dvr) or the focal region does (dvr): with dmip, iso
-    // or no context it keeps the focal blocks alone.
+    // context keeps blocks (boundary and dvr composite in them, dmip takes their maxima) or the
+    // focal region does (dvr): with iso or no context it keeps the focal blocks alone.
     ContextBlockCache* cache = nullptr;
     bool cacheFresh = false;
     const ContextMode ctxMode = f.s.context.mode;
-    const bool contextBlocks = ctxMode == ContextMode::Boundary || ctxMode == ContextMode::Dvr;
+    const bool contextBlocks = ctxMode == ContextMode::Boundary || ctxMode == ContextMode::Dvr ||
+                               ctxMode == ContextMode::Dmip;
     const bool focalBlocks = f.shape != nullptr && f.s.focal.mode == FocalMode::Dvr;
     if (inputs.contextCache != nullptr && !f.doublePath && f.s.debug == DebugView::None &&
         (contextBlocks || focalBlocks)) {

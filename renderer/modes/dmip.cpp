@@ -2,7 +2,9 @@
 // w(f) * (1 - kd * depth), w = clamp((f - L) / (H - L), 0, 1); one layer, RGBA = ramp(value),
 // alpha = value * opacityScale * gamma. f is the CT value (contour source "value") or |g|
 // ("gradient").
+#include <algorithm>
 #include <limits>
+#include <type_traits>
 
 #include "renderer/modes/modes.h"
 
@@ -10,7 +12,8 @@ namespace focal::kernel {
 
 template <typename T, typename V>
 void integrateDmip(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, const Segment& seg,
-                   AccumulatorT<T>& acc, FrameCounters& counters, RayRecord& record) {
+                   AccumulatorT<T>& acc, FrameCounters& counters, RayRecord& record,
+                   const PixelBlocks& blocks) {
     if (fk.features == nullptr || !fk.features->hasMask()) {
         return;
     }
@@ -42,26 +45,101 @@ void integrateDmip(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, const S
     };
     // Chunks test the mask and pass values <= L (weight 0 cannot beat best >= 0).
     auto chunkCell = [&](const LatticeCell& c, const Vec3<T>&, T f) { return take(c, f); };
-    walkRuns(
-        ray, seg.t0, seg.t1, fk.bricks, counters,
-        [&](const SegmentCells& cells, std::int64_t k0, std::int64_t k1) {
-            if (useMagnitude) {
-                return visitCells(ray, cells, k0, k1, counters, cell);
+    const SegmentCells cells(ray.lattice, seg.t0, seg.t1);
+    if (cells.range.empty()) {
+        return;
+    }
+    // The maximum (best, bestT) of the cells kFrom..kTo, strictly greater than the best so far.
+    auto scan = [&](std::int64_t kFrom, std::int64_t kTo) {
+        walkRuns(
+            ray, cells, kFrom, kTo, fk.bricks, counters,
+            [&](const SegmentCells& cs, std::int64_t k0, std::int64_t k1) {
+                if (useMagnitude) {
+                    return visitCells(ray, cs, k0, k1, counters, cell);
+                }
+                return visitRunChunked(fk.field, ray, cs, k0, k1, static_cast<float>(lo),
+                                       std::numeric_limits<float>::infinity(), feat.maskData(),
+                                       counters, chunkCell, cell);
+            },
+            [&](int id, std::int64_t, std::int64_t) {
+                // Exact: a brick without mask voxels, or whose largest possible value cannot beat
+                // the running maximum (w <= w(max) and the depth factor is <= 1), changes nothing.
+                const BrickInfo& b = fk.bricks->brick(id);
+                if (!b.anyMask) {
+                    return true;
+                }
+                const T hi =
+                    useMagnitude ? static_cast<T>(b.maxMagnitude) : static_cast<T>(b.maxValue);
+                return b.minValue <= b.maxValue && weight(hi) <= best;
+            });
+    };
+    if constexpr (std::is_same_v<T, float>) {
+        if (blocks.values != nullptr && blocks.read) {
+            // Blocks (ContextBlockCache), in the frames that read it (recasts): the segment's
+            // maximum is the first of the blocks' maxima that no later one exceeds, as the cell
+            // scan's (strictly greater wins, so the first cell of the maximum). A block's value is
+            // its maximum and the cell holding it; the ghost factor applies to the layer only, so
+            // values serve every front treatment. Scanned from 0, a block skips only bricks that
+            // cannot beat its own maximum, a weaker test than the ray's running maximum: a whole
+            // frame filling the cache this way took 20 % more cells and 30 % more time on the
+            // liver (measured), so whole frames scan the ray and store nothing, and a recast
+            // stores what it scans.
+            const std::int64_t bFirst = contextBlockOf(cells.range.first);
+            const std::int64_t bLast = contextBlockOf(cells.range.last);
+            auto uncut = [&](std::int64_t j) {
+                if (j > bFirst && j < bLast) {
+                    return true;
+                }
+                const double tLo = std::max(ray.lattice.tau(j * kContextBlockCells), blocks.rayA);
+                const double tHi =
+                    std::min(ray.lattice.tau((j + 1) * kContextBlockCells), blocks.rayB);
+                return seg.t0 <= tLo && tHi <= seg.t1;
+            };
+            T segBest = T(0);
+            double segBestT = kInfinity;
+            for (std::int64_t j = bFirst; j <= bLast; ++j) {
+                const std::int64_t i = j - blocks.firstBlock;
+                ContextBlockValue* v =
+                    i >= 0 && i < blocks.count && uncut(j) ? blocks.values + i : nullptr;
+                T blockBest = T(0);
+                double blockBestT = kInfinity;
+                if (v != nullptr && v->known() && !v->focal()) {
+                    blockBest = v->r;
+                    if (blockBest > T(0)) {
+                        blockBestT =
+                            cells.cell(j * kContextBlockCells + static_cast<std::int64_t>(v->g))
+                                .mid;
+                    }
+                    ++counters.contextBlocksCached;
+                } else {
+                    best = T(0);
+                    bestT = kInfinity;
+                    scan(std::max(cells.range.first, j * kContextBlockCells),
+                         std::min(cells.range.last, (j + 1) * kContextBlockCells - 1));
+                    blockBest = best;
+                    blockBestT = bestT;
+                    if (v != nullptr) {
+                        // The cell of the maximum, from the block's first cell (exact in float).
+                        const float cellOf = best > T(0)
+                                                 ? static_cast<float>(ray.lattice.cellOf(bestT) -
+                                                                      j * kContextBlockCells)
+                                                 : 0.0f;
+                        *v = ContextBlockValue::of(best, cellOf, 0.0f, 1.0f, false);
+                    }
+                }
+                if (blockBest > segBest) {
+                    segBest = blockBest;
+                    segBestT = blockBestT;
+                }
             }
-            return visitRunChunked(fk.field, ray, cells, k0, k1, static_cast<float>(lo),
-                                   std::numeric_limits<float>::infinity(), feat.maskData(),
-                                   counters, chunkCell, cell);
-        },
-        [&](int id, std::int64_t, std::int64_t) {
-            // Exact: a brick without mask voxels, or whose largest possible value cannot beat the
-            // running maximum (w <= w(max) and the depth factor is <= 1), changes nothing.
-            const BrickInfo& b = fk.bricks->brick(id);
-            if (!b.anyMask) {
-                return true;
-            }
-            const T hi = useMagnitude ? static_cast<T>(b.maxMagnitude) : static_cast<T>(b.maxValue);
-            return b.minValue <= b.maxValue && weight(hi) <= best;
-        });
+            best = segBest;
+            bestT = segBestT;
+        } else {
+            scan(cells.range.first, cells.range.last);
+        }
+    } else {
+        scan(cells.range.first, cells.range.last);
+    }
     if (!(best > T(0))) {
         return;
     }
@@ -74,7 +152,7 @@ void integrateDmip(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, const S
 #define FOCAL_INST_DMIP(T, V)                                                           \
     template void integrateDmip<T, V>(const FrameKernel<T, V>&, const RayKernel<T>&,    \
                                       const Segment&, AccumulatorT<T>&, FrameCounters&, \
-                                      RayRecord&);
+                                      RayRecord&, const PixelBlocks&);
 FOCAL_KERNEL_INSTANTIATE(FOCAL_INST_DMIP)
 
 }  // namespace focal::kernel

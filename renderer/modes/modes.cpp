@@ -14,7 +14,7 @@ void integrateContext(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, cons
             integrateBoundary(fk, ray, seg, acc, counters, record, blocks);
             return;
         case ContextMode::Dmip:
-            integrateDmip(fk, ray, seg, acc, counters, record);
+            integrateDmip(fk, ray, seg, acc, counters, record, blocks);
             return;
         case ContextMode::Iso:
             integrateIso(fk, ray, seg, fk.ctx.iso, acc, counters, record);

@@ -58,7 +58,8 @@ void integrateBoundary(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, con
 // Context `dmip`: one depth-cued MIP layer of the contour volume (METHOD §5).
 template <typename T, typename V>
 void integrateDmip(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, const Segment& seg,
-                   AccumulatorT<T>& acc, FrameCounters& counters, RayRecord& record);
+                   AccumulatorT<T>& acc, FrameCounters& counters, RayRecord& record,
+                   const PixelBlocks& blocks);
 // `iso` (context and focal): refined, shaded crossings of iso.valueHu (METHOD §5).
 template <typename T, typename V>
 void integrateIso(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, const Segment& seg,

@@ -316,20 +316,21 @@ inline bool visitCells(const RayKernel<T>& ray, const SegmentCells& cells, std::
 //   skipRun(int brickId, std::int64_t kFirst, std::int64_t kLast) -> bool: true removes the whole
 //   run of cells whose samples lie in that brick (called only when bricks != null).
 // Returns false when the walk was stopped.
+// This form walks only the cells kFrom..kTo of `cells` (a sub-range of cells.range).
 template <typename T, typename VisitRun, typename SkipRun>
-inline bool walkRuns(const RayKernel<T>& ray, double a, double b, const BrickGrid* bricks,
-                     FrameCounters& counters, VisitRun&& visitRun, SkipRun&& skipRun) {
-    const SegmentCells cells(ray.lattice, a, b);
-    if (cells.range.empty()) {
+inline bool walkRuns(const RayKernel<T>& ray, const SegmentCells& cells, std::int64_t kFrom,
+                     std::int64_t kTo, const BrickGrid* bricks, FrameCounters& counters,
+                     VisitRun&& visitRun, SkipRun&& skipRun) {
+    if (kTo < kFrom) {
         return true;
     }
     if (bricks == nullptr || bricks->empty()) {
-        return visitRun(cells, cells.range.first, cells.range.last);
+        return visitRun(cells, kFrom, kTo);
     }
     const BrickWalk<T> walk(*bricks, ray);
-    for (std::int64_t k = cells.range.first; k <= cells.range.last;) {
+    for (std::int64_t k = kFrom; k <= kTo;) {
         const ivec3 bk = walk.brickAt(ray.at(cells.cell(k).mid));
-        const std::int64_t kEnd = cells.runEnd(k, walk.exitTime(bk, 0));
+        const std::int64_t kEnd = std::min(kTo, cells.runEnd(k, walk.exitTime(bk, 0)));
         ++counters.bricksVisited;
         if (skipRun(bricks->brickId(bk.x, bk.y, bk.z), k, kEnd)) {
             ++counters.bricksSkipped;
@@ -340,6 +341,14 @@ inline bool walkRuns(const RayKernel<T>& ray, double a, double b, const BrickGri
         k = kEnd + 1;
     }
     return true;
+}
+
+template <typename T, typename VisitRun, typename SkipRun>
+inline bool walkRuns(const RayKernel<T>& ray, double a, double b, const BrickGrid* bricks,
+                     FrameCounters& counters, VisitRun&& visitRun, SkipRun&& skipRun) {
+    const SegmentCells cells(ray.lattice, a, b);
+    return walkRuns(ray, cells, cells.range.first, cells.range.last, bricks, counters, visitRun,
+                    skipRun);
 }
 
 // walkRuns with a per-cell visit(const LatticeCell&, const Vec3<T>& p) -> bool.

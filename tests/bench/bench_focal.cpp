@@ -216,7 +216,10 @@ void bmIncrementalMove(benchmark::State& state) {
 void bmFullFrame(benchmark::State& state) {
     const Setup& s = setup();
     const FocalShape shape = s.sphere(100.0);
-    const RenderSettings settings = workbenchDefaults();
+    RenderSettings settings = workbenchDefaults();  // boundary context; arg 2 = 1: dmip
+    if (state.range(1) != 0) {
+        settings.context.mode = ContextMode::Dmip;
+    }
     ContextBlockCache cache;
     RenderInputs in = s.inputs(&shape);
     in.contextCache = state.range(0) != 0 ? &cache : nullptr;
@@ -260,8 +263,15 @@ BENCHMARK(bmIncrementalMove)
     ->Iterations(50);
 BENCHMARK(bmFullFrame)
     ->Name("focal/boundary_full_frame_sphere_100px_cache")
-    ->Arg(0)
-    ->Arg(1)
+    ->Args({0, 0})
+    ->Args({1, 0})
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(5);
+BENCHMARK(bmFullFrame)
+    ->Name("focal/dmip_full_frame_sphere_100px_cache")
+    ->Args({0, 1})
+    ->Args({1, 1})
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond)
     ->Iterations(5);

@@ -249,10 +249,11 @@ std::uint64_t runScript(ContextMode mode, bool cache = false,
     } else if (terminationEps < 1.0f) {
         // The recasts merged context blocks from the cache instead of re-integrating them (with
         // eps = 1 every block is one where the ray might stop: all are integrated) ...
-        if (mode == ContextMode::Boundary || mode == ContextMode::Dvr) {
+        if (mode == ContextMode::Boundary || mode == ContextMode::Dvr ||
+            mode == ContextMode::Dmip) {
             EXPECT_GT(blocksCached, 0u) << toString(mode);
         } else {
-            EXPECT_EQ(blocksCached, 0u) << toString(mode);  // dmip, iso, off keep none
+            EXPECT_EQ(blocksCached, 0u) << toString(mode);  // iso and off keep none
         }
         // ... and focal blocks wholly inside both the old and the new focal interval (which an
         // opaque context in front hides), whatever the context mode.
@@ -322,12 +323,14 @@ TEST(IncrementalRecast, WithContextCacheEqualsFullRenderWhenRaysStopAtTheFirstCe
         EXPECT_GT(test::imageAlphaSum(on), 10.0) << toString(mode);
     }
 }
+// dmip keeps each block's maximum and its cell (a ghosted front too: gamma scales the layer).
+TEST(IncrementalRecast, WithContextCacheEqualsFullRenderDmip) {
+    runScript(ContextMode::Dmip, true);
+    runScript(ContextMode::Dmip, true, FrontTreatment::Ghost);
+}
 // Context modes that keep no blocks of their own: the cache keeps the focal dvr blocks alone.
 TEST(IncrementalRecast, WithContextCacheEqualsFullRenderIso) {
     runScript(ContextMode::Iso, true);
-}
-TEST(IncrementalRecast, WithContextCacheEqualsFullRenderDmip) {
-    runScript(ContextMode::Dmip, true);
 }
 TEST(IncrementalRecast, WithContextCacheEqualsFullRenderContextOff) {
     runScript(ContextMode::Off, true);

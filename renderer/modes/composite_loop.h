@@ -111,11 +111,7 @@ private:
         m_open = kNone;
     }
     // Cells of block j clipped to the ray's context domain lie wholly inside this segment.
-    bool uncutAt(std::int64_t j) const {
-        const double lo = std::max(m_lattice.tau(j * kContextBlockCells), m_px.rayA);
-        const double hi = std::min(m_lattice.tau((j + 1) * kContextBlockCells), m_px.rayB);
-        return m_seg.t0 <= lo && hi <= m_seg.t1;
-    }
+    bool uncutAt(std::int64_t j) const { return blockInsideSegment(m_lattice, j, m_px, m_seg); }
     // The same for the segment's blocks: those between its end blocks lie inside its cells
     // (tau(first + 1) > t0, tau(last) < t1), so only the end blocks need the test.
     bool uncut(std::int64_t j) const {

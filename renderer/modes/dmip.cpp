@@ -87,13 +87,7 @@ void integrateDmip(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, const S
             const std::int64_t bFirst = contextBlockOf(cells.range.first);
             const std::int64_t bLast = contextBlockOf(cells.range.last);
             auto uncut = [&](std::int64_t j) {
-                if (j > bFirst && j < bLast) {
-                    return true;
-                }
-                const double tLo = std::max(ray.lattice.tau(j * kContextBlockCells), blocks.rayA);
-                const double tHi =
-                    std::min(ray.lattice.tau((j + 1) * kContextBlockCells), blocks.rayB);
-                return seg.t0 <= tLo && tHi <= seg.t1;
+                return (j > bFirst && j < bLast) || blockInsideSegment(ray.lattice, j, blocks, seg);
             };
             T segBest = T(0);
             double segBestT = kInfinity;

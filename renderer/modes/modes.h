@@ -3,6 +3,7 @@
 // Instantiated for T in {float, double} x V in {int16_t, float} (see FOCAL_KERNEL_INSTANTIATE).
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 
 #include "renderer/context_cache.h"
@@ -69,6 +70,15 @@ void integrateIso(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, const Se
 template <typename T, typename V>
 void integrateMip(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, const Segment& seg,
                   AccumulatorT<T>& acc, FrameCounters& counters, RayRecord& record);
+
+// Whether block j's cells, clipped to the ray's box interval [rayA, rayB), lie wholly inside the
+// segment: then its value is one that no focal shape changes (ContextBlockCache).
+inline bool blockInsideSegment(const RayLattice& lattice, std::int64_t j, const PixelBlocks& px,
+                               const Segment& seg) {
+    const double lo = std::max(lattice.tau(j * kContextBlockCells), px.rayA);
+    const double hi = std::min(lattice.tau((j + 1) * kContextBlockCells), px.rayB);
+    return seg.t0 <= lo && hi <= seg.t1;
+}
 
 // Records the first t where the accumulated alpha reaches 0.5.
 template <typename T>

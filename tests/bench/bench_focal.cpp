@@ -253,7 +253,7 @@ BENCHMARK(bmIncrementalMove)
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond)
     ->Iterations(50);
-// The same moves over dmip context, whose cache keeps the focal blocks alone.
+// The same moves over dmip context (its cache keeps dmip block maxima and the focal blocks).
 BENCHMARK(bmIncrementalMove)
     ->Name("focal/dmip_move_5px_sphere_100px_incremental_cache")
     ->Args({0, 1})

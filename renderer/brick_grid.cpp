@@ -7,6 +7,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 
@@ -44,6 +45,8 @@ BrickGrid BrickGrid::build(const Volume& volume, const FeatureVolumes* features,
     g.m_volumeDims = volume.dims();
     const ivec3 n = volume.dims();
     g.m_counts = (n + brickSize - 1) / brickSize;
+    static std::atomic<std::uint64_t> serials{0};
+    g.m_serial = ++serials;
     const float* mag = features != nullptr ? features->magnitudeData() : nullptr;
     const std::uint8_t* mask = features != nullptr ? features->maskData() : nullptr;
     if (features != nullptr) {

@@ -45,6 +45,9 @@ public:
     bool hasMagnitude() const { return m_hasMagnitude; }
     bool hasMask() const { return m_hasMask; }
     bool empty() const { return m_bricks.empty(); }
+    // Distinct for every build() of a process (copies share it): what per-frame tables derived
+    // from the grid are memoised by.
+    std::uint64_t serial() const { return m_serial; }
 
     int brickId(int bx, int by, int bz) const { return bx + m_counts.x * (by + m_counts.y * bz); }
     ivec3 brickCoord(int id) const {
@@ -71,6 +74,7 @@ private:
     }
 
     int m_brickSize = kDefaultBrickSize;
+    std::uint64_t m_serial = 0;
     ivec3 m_volumeDims{0};
     ivec3 m_counts{0};
     bool m_hasMagnitude = false;

@@ -65,6 +65,33 @@ std::uint64_t focalBlocksHash(const FocalSettings& focal, const TransferFunction
     return h.h;
 }
 
+void CutBlockPieces::holdFor(std::int64_t j0, std::int64_t j1) {
+    bool keep[2];
+    for (int g = 0; g < 2; ++g) {
+        keep[g] = block[g] != kNoBlock && (block[g] == j0 || block[g] == j1);
+    }
+    for (const std::int64_t j : {j0, j1}) {
+        if (j == kNoBlock || of(j) != nullptr) {
+            continue;
+        }
+        const int g = keep[0] ? 1 : 0;
+        if (keep[g]) {
+            continue;  // unreachable: two wanted blocks, both held
+        }
+        block[g] = j;
+        keep[g] = true;
+        for (ContextBlockValue& v : pieces[g]) {
+            v = ContextBlockValue{};
+        }
+    }
+}
+
+void CutBlockPieces::forgetFocal() {
+    for (auto& group : pieces) {
+        forgetFocalBlocks(group, kCutPiecesPerBlock);
+    }
+}
+
 void ContextBlockCache::useFocal(std::uint64_t focalHash) {
     if (focalHash != m_focalHash) {
         m_focalHash = focalHash;
@@ -92,7 +119,7 @@ std::uint64_t ContextBlockCache::memoryBytes() const {
     std::uint64_t n = 0;
     for (const Tile& t : m_tiles) {
         n += t.values.capacity() * sizeof(ContextBlockValue) +
-             t.spans.capacity() * sizeof(PixelSpan);
+             t.spans.capacity() * sizeof(PixelSpan) + t.cut.capacity() * sizeof(CutBlockPieces);
     }
     return n;
 }
@@ -105,6 +132,7 @@ void ContextBlockCache::begin(const ContextCacheKey& key, int tilesX, int tilesY
         t.spans.assign(static_cast<std::size_t>(tileSize) * static_cast<std::size_t>(tileSize),
                        PixelSpan{});
         t.values.clear();  // keeps its capacity: the next frame of the same size reuses it
+        t.cut.clear();     // allocated again (all unknown) where a focal interval cuts blocks
     }
     m_reserved = 0;
     m_overflow = false;

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <atomic>
+#include <climits>
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -26,6 +27,16 @@ inline std::int64_t contextBlockOf(std::int64_t cell) {
     return cell >> kContextBlockShift;  // arithmetic shift: floor division for k < 0 too
 }
 
+// A block that a segment boundary (f_in or f_out) cuts composites in pieces of kCutPieceCells cells
+// instead: each piece from (0, 1), merged into the ray in order. The pieces wholly inside one
+// segment have values no shape move changes, so a move merges those and samples again only the
+// pieces it cuts or moves into the other region (a cut block was 64 cells sampled per border,
+// however small the move). Which blocks are cut depends on the segments alone, so the order of
+// operations, and so the bits, are the same with the cache or without.
+inline constexpr int kCutPieceShift = 3;
+inline constexpr std::int64_t kCutPieceCells = std::int64_t{1} << kCutPieceShift;
+inline constexpr int kCutPiecesPerBlock = 1 << (kContextBlockShift - kCutPieceShift);
+
 // One block's composite; t < 0 marks "not known" (never computed, or cut by a focal interval).
 // Which region it is the value of rides in the sign bit of r: a composite's red is +0 or positive
 // (it starts at +0 and adds non-negative terms, and +0 + -0 = +0), so a set sign bit marks a focal
@@ -43,6 +54,23 @@ struct ContextBlockValue {
     }
 };
 
+// The pieces of the (at most two) blocks that the focal interval's ends cut on one pixel's ray,
+// kept for the next frame: pieces[g][i] is piece i of block[g] (kNoBlock: group unused), tagged by
+// region as ContextBlockValue is.
+struct CutBlockPieces {
+    static constexpr std::int64_t kNoBlock = INT64_MIN;
+    std::int64_t block[2] = {kNoBlock, kNoBlock};
+    ContextBlockValue pieces[2][kCutPiecesPerBlock];
+
+    ContextBlockValue* of(std::int64_t j) {
+        return block[0] == j ? pieces[0] : (block[1] == j ? pieces[1] : nullptr);
+    }
+    // Keeps the groups of blocks j0 and j1 (kNoBlock: none) and gives the ones missing a group
+    // whose block is neither, emptied.
+    void holdFor(std::int64_t j0, std::int64_t j1);
+    void forgetFocal();
+};
+
 // The blocks of one pixel's ray: values[j - firstBlock] for j in [firstBlock, firstBlock + count).
 // rayA / rayB: the ray's context domain [max(box.t0, 0), box.t1) in mm, for the "uncut" test.
 struct PixelBlocks {
@@ -51,7 +79,8 @@ struct PixelBlocks {
     std::int64_t count = 0;
     double rayA = 0.0;
     double rayB = 0.0;
-    bool read = false;  // known values may be merged instead of re-integrated
+    bool read = false;              // known values may be merged instead of re-integrated
+    CutBlockPieces* cut = nullptr;  // the cut blocks' pieces (null: none kept)
 };
 
 // Drops the focal values of one pixel's blocks (a new focal generation).
@@ -106,6 +135,9 @@ public:
     struct Tile {
         std::vector<PixelSpan> spans;
         std::vector<ContextBlockValue> values;
+        // Per pixel (tileSize^2, row-major), allocated when a pixel of the tile first meets a
+        // focal interval that cuts its blocks; empty before.
+        std::vector<CutBlockPieces> cut;
     };
 
     // Forget everything (e.g. when memory is wanted back).

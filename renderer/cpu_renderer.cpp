@@ -9,6 +9,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <memory>
 
 #include "renderer/hash.h"
 #include "renderer/modes/modes.h"
@@ -54,10 +55,10 @@ struct FrameSetup {
     TfLut ownFocalLut;
     const TfLut* contextLut = nullptr;
     const TfLut* focalLut = nullptr;
-    std::vector<std::uint8_t> contextVisible;
-    std::vector<std::uint8_t> focalVisible;
-    std::vector<std::uint8_t> contextSkip;  // brickSkipDistances of the two tables above
-    std::vector<std::uint8_t> focalSkip;
+    // Per brick: 0 where the context / focal classification can see it, else the distance to
+    // the nearest such brick (brickSkipDistances); shared with the memo that made them.
+    std::shared_ptr<const std::vector<std::uint8_t>> contextSkip;
+    std::shared_ptr<const std::vector<std::uint8_t>> focalSkip;
     DBox3 indexBox;
     dvec3 eye{0.0};
     dvec3 viewAxis{0.0, 0.0, 1.0};
@@ -96,34 +97,93 @@ std::vector<std::uint8_t> memoSkipDistances(const BrickGrid& g,
     return m.distances;
 }
 
-void buildVisibility(FrameSetup& f) {
-    if (f.bricks == nullptr) {
-        return;
-    }
+// What a frame's brick visibility depends on: the grid, the context mode (and iso's value, and
+// whether boundary's mask counts) and the classification of both regions.
+struct VisibilityKey {
+    std::uint64_t gridSerial = 0;
+    ivec3 counts{0};
+    ContextMode mode = ContextMode::Boundary;
+    float isoValueHu = 0.0f;
+    bool needMask = false;
+    std::uint64_t contextTfHash = 0;
+    std::uint64_t focalTfHash = 0;
+    bool operator==(const VisibilityKey&) const = default;
+};
+
+struct BrickVisibility {
+    std::shared_ptr<const std::vector<std::uint8_t>> contextSkip;
+    std::shared_ptr<const std::vector<std::uint8_t>> focalSkip;
+    std::uint64_t bricksVisible = 0;
+};
+
+BrickVisibility computeVisibility(const FrameSetup& f, const VisibilityKey& key) {
     const BrickGrid& g = *f.bricks;
     const int n = g.brickCount();
-    const ContextMode mode = f.s.context.mode;
-    const bool needMask = mode == ContextMode::Boundary && g.hasMask();
-    f.contextVisible.assign(static_cast<std::size_t>(n), 0);
-    f.focalVisible.assign(static_cast<std::size_t>(n), 0);
+    std::vector<std::uint8_t> contextVisible(static_cast<std::size_t>(n), 0);
+    std::vector<std::uint8_t> focalVisible(static_cast<std::size_t>(n), 0);
     std::uint64_t visible = 0;
     for (int id = 0; id < n; ++id) {
         const BrickInfo& b = g.brick(id);
         // A brick with no finite voxel classifies every sample as transparent (NaN -> alpha 0).
         const bool finite = brickHasFinite(b);
         // iso sees the bricks whose range may hold v; its walk crosses the others by their side.
-        const bool ctx = mode == ContextMode::Iso
-                             ? kernel::isoBrickClass(b, f.s.context.iso.valueHu) == 0
+        const bool ctx = key.mode == ContextMode::Iso
+                             ? kernel::isoBrickClass(b, key.isoValueHu) == 0
                              : finite && !f.contextLut->transparentOver(b.minValue, b.maxValue) &&
-                                   (!needMask || b.anyMask);
+                                   (!key.needMask || b.anyMask);
         const bool foc = finite && !f.focalLut->transparentOver(b.minValue, b.maxValue);
-        f.contextVisible[static_cast<std::size_t>(id)] = ctx ? 1 : 0;
-        f.focalVisible[static_cast<std::size_t>(id)] = foc ? 1 : 0;
+        contextVisible[static_cast<std::size_t>(id)] = ctx ? 1 : 0;
+        focalVisible[static_cast<std::size_t>(id)] = foc ? 1 : 0;
         visible += ctx ? 1u : 0u;
     }
-    f.bricksVisible = visible;
-    f.contextSkip = memoSkipDistances(g, f.contextVisible);
-    f.focalSkip = memoSkipDistances(g, f.focalVisible);
+    BrickVisibility v;
+    v.bricksVisible = visible;
+    v.contextSkip =
+        std::make_shared<const std::vector<std::uint8_t>>(memoSkipDistances(g, contextVisible));
+    v.focalSkip =
+        std::make_shared<const std::vector<std::uint8_t>>(memoSkipDistances(g, focalVisible));
+    return v;
+}
+
+// The tables cost ~0.5 ms on the liver's 61k bricks (measured), 5 % of a focal move, and are
+// the same from frame to frame while only the shape or the camera moves: a per-thread memo of
+// the last two keys keeps them out of such frames.
+void buildVisibility(FrameSetup& f) {
+    if (f.bricks == nullptr) {
+        return;
+    }
+    VisibilityKey key;
+    key.gridSerial = f.bricks->serial();
+    key.counts = f.bricks->brickCounts();
+    key.mode = f.s.context.mode;
+    key.isoValueHu = key.mode == ContextMode::Iso ? f.s.context.iso.valueHu : 0.0f;
+    key.needMask = key.mode == ContextMode::Boundary && f.bricks->hasMask();
+    key.contextTfHash = transferFunctionHash(*f.contextTf);
+    key.focalTfHash = transferFunctionHash(*f.focalTf);
+    struct Memo {
+        bool used = false;
+        VisibilityKey key;
+        BrickVisibility tables;
+    };
+    thread_local std::array<Memo, 2> memo;
+    thread_local std::size_t next = 0;
+    const Memo* hit = nullptr;
+    for (const Memo& m : memo) {
+        if (m.used && m.key == key) {
+            hit = &m;
+        }
+    }
+    if (hit == nullptr) {
+        Memo& m = memo[next];
+        next = 1 - next;
+        m.tables = computeVisibility(f, key);
+        m.key = key;
+        m.used = true;
+        hit = &m;
+    }
+    f.contextSkip = hit->tables.contextSkip;
+    f.focalSkip = hit->tables.focalSkip;
+    f.bricksVisible = hit->tables.bricksVisible;
 }
 
 // Resolves settings and tables; returns false when there is nothing to render.
@@ -222,8 +282,8 @@ FrameKernel<T, V> makeKernel(const FrameSetup& f, const V* voxels) {
     if (!(k.focal.hRefMm > T(0))) {
         k.focal.hRefMm = T(1);
     }
-    k.contextSkip = f.bricks != nullptr ? f.contextSkip.data() : nullptr;
-    k.focalSkip = f.bricks != nullptr ? f.focalSkip.data() : nullptr;
+    k.contextSkip = f.bricks != nullptr ? f.contextSkip->data() : nullptr;
+    k.focalSkip = f.bricks != nullptr ? f.focalSkip->data() : nullptr;
     k.ctx = f.s.context;
     k.foc = f.s.focal;
     k.light = f.s.lighting;
@@ -244,7 +304,7 @@ struct PixelCacheSlot {
 
 // The pixel's PixelBlocks: its span of the cache when there is one that matches this ray.
 template <typename T>
-PixelBlocks pixelBlocks(const RayKernel<T>& rk, double rayA, double rayB,
+PixelBlocks pixelBlocks(const RayKernel<T>& rk, double rayA, double rayB, const SegmentList& segs,
                         const PixelCacheSlot& slot) {
     PixelBlocks pb;
     pb.rayA = rayA;
@@ -271,6 +331,7 @@ PixelBlocks pixelBlocks(const RayKernel<T>& rk, double rayA, double rayB,
     }
     if (span.count != 0 && span.firstBlock == first && span.count == count) {
         pb.values = values.data() + span.offset;
+        const std::uint32_t generationSeen = span.focalGeneration;
         if (span.focalGeneration != slot.cache->focalGeneration()) {
             forgetFocalBlocks(pb.values, count);  // of another focal TF or mode
             span.focalGeneration = slot.cache->focalGeneration();
@@ -278,6 +339,34 @@ PixelBlocks pixelBlocks(const RayKernel<T>& rk, double rayA, double rayB,
         pb.firstBlock = first;
         pb.count = count;
         pb.read = !slot.fresh;
+        // The blocks holding the segments' inner ends (f_in, f_out) composite in pieces: keep
+        // a group of pieces for each.
+        std::int64_t cutBlock[2] = {CutBlockPieces::kNoBlock, CutBlockPieces::kNoBlock};
+        int cuts = 0;
+        for (const Segment& sg : segs) {
+            for (const double t : {sg.t0, sg.t1}) {
+                if (t > rayA && t < rayB && cuts < 2) {
+                    const std::int64_t j = contextBlockOf(rk.lattice.cellOf(t));
+                    if (cuts == 0 || cutBlock[0] != j) {
+                        cutBlock[cuts++] = j;
+                    }
+                }
+            }
+        }
+        std::vector<CutBlockPieces>& cut = slot.tile->cut;
+        if (cuts > 0 || !cut.empty()) {
+            if (cut.empty()) {
+                cut.resize(slot.tile->spans.size());
+            }
+            CutBlockPieces& pieces = cut[static_cast<std::size_t>(slot.index)];
+            if (slot.fresh) {
+                pieces = {};
+            } else if (span.focalGeneration != generationSeen) {
+                pieces.forgetFocal();
+            }
+            pieces.holdFor(cutBlock[0], cutBlock[1]);
+            pb.cut = &pieces;
+        }
     }
     return pb;
 }
@@ -323,7 +412,7 @@ RgbaT<T> tracePixel(const FrameKernel<T, V>& fk, const FrameSetup& f, const DRay
         return kernel::debugPixel(fk, rk, segs, f.s.debug, counters);
     }
     // The ray's context domain, as buildSegments clips it.
-    const PixelBlocks blocks = pixelBlocks(rk, std::fmax(box.t0, 0.0), box.t1, slot);
+    const PixelBlocks blocks = pixelBlocks(rk, std::fmax(box.t0, 0.0), box.t1, segs, slot);
     AccumulatorT<T> acc;
     for (const Segment& s : segs) {
         if (s.role == SegmentRole::Focal) {
@@ -589,10 +678,34 @@ PixelMask CpuRenderer::focalChangeMask(const RenderInputs& inputs, const RenderS
     if (inputs.camera == nullptr) {
         return PixelMask{};
     }
-    const PixelMask before = focalFootprint(previousShape, *inputs.camera, width, height);
-    const PixelMask after =
-        focalFootprint(activeShape(inputs, settings), *inputs.camera, width, height);
+    const PixelMask& before = footprint(previousShape, *inputs.camera, width, height);
+    const PixelMask& after =
+        footprint(activeShape(inputs, settings), *inputs.camera, width, height);
     return PixelMask::unite(before, after);
+}
+
+const PixelMask& CpuRenderer::footprint(const FocalShape* shape, const Camera& camera, int width,
+                                        int height) {
+    if (shape == nullptr) {
+        return m_noFootprint;
+    }
+    for (std::size_t i = 0; i < m_footprints.size(); ++i) {
+        const FootprintMemo& m = m_footprints[i];
+        if (m.used && m.width == width && m.height == height && m.shape == *shape &&
+            m.camera == camera) {
+            m_nextFootprint = 1 - i;  // least recently used next: a reference held stays valid
+            return m.mask;
+        }
+    }
+    FootprintMemo& m = m_footprints[m_nextFootprint];
+    m_nextFootprint = 1 - m_nextFootprint;
+    m.mask = focalFootprint(shape, camera, width, height);
+    m.used = true;
+    m.shape = *shape;
+    m.camera = camera;
+    m.width = width;
+    m.height = height;
+    return m.mask;
 }
 
 void CpuRenderer::recastFocal(const RenderInputs& inputs, const RenderSettings& settings,

@@ -3,6 +3,8 @@
 // h = s_min/16, TF from control points, no jitter / termination / skipping) as ground truth (§4).
 #pragma once
 
+#include <array>
+#include <cstddef>
 #include <vector>
 
 #include "renderer/compositing.h"
@@ -35,9 +37,12 @@ public:
     // `image` was rendered with, null when that frame had no focal region (focal.enabled false).
     void recastFocal(const RenderInputs& inputs, const RenderSettings& settings,
                      const FocalShape* previousShape, Image& image, FrameStats& stats);
-    // The pixels recastFocal() recasts: the union of both footprints inside the image.
-    static PixelMask focalChangeMask(const RenderInputs& inputs, const RenderSettings& settings,
-                                     const FocalShape* previousShape, int width, int height);
+    // The pixels recastFocal() recasts: the union of both footprints inside the image. The
+    // renderer keeps the last two footprints it computed, so a recast after a recast (the
+    // previous shape's footprint is the last one's new shape) or after this call computes one
+    // footprint, not two (each is ~0.25 ms of a 100 px sphere, measured).
+    PixelMask focalChangeMask(const RenderInputs& inputs, const RenderSettings& settings,
+                              const FocalShape* previousShape, int width, int height);
     // The shape a frame of these inputs and settings draws (null: no focal region).
     static const FocalShape* activeShape(const RenderInputs& inputs,
                                          const RenderSettings& settings);
@@ -53,6 +58,22 @@ public:
     };
     RayResult traceRay(const RenderInputs& inputs, const RenderSettings& settings,
                        const DRay& worldRay, double jitter, bool doublePrecision) const;
+
+private:
+    // focalFootprint(shape, camera, width, height), from the memo when it holds that one.
+    const PixelMask& footprint(const FocalShape* shape, const Camera& camera, int width,
+                               int height);
+    struct FootprintMemo {
+        bool used = false;
+        FocalShape shape;
+        Camera camera;
+        int width = 0;
+        int height = 0;
+        PixelMask mask;
+    };
+    std::array<FootprintMemo, 2> m_footprints;
+    std::size_t m_nextFootprint = 0;
+    PixelMask m_noFootprint;
 };
 
 }  // namespace focal

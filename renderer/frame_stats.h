@@ -18,6 +18,7 @@ struct FrameCounters {
     std::uint64_t isoRefinements = 0;   // crossings refined by bisection
     std::uint64_t contextBlocksCached = 0;  // context blocks merged from a ContextBlockCache
     std::uint64_t focalBlocksCached = 0;    // focal blocks merged from it
+    std::uint64_t cutPiecesCached = 0;      // pieces of cut blocks (context or focal) merged
 
     FrameCounters& operator+=(const FrameCounters& o) {
         raysCast += o.raysCast;
@@ -29,6 +30,7 @@ struct FrameCounters {
         isoRefinements += o.isoRefinements;
         contextBlocksCached += o.contextBlocksCached;
         focalBlocksCached += o.focalBlocksCached;
+        cutPiecesCached += o.cutPiecesCached;
         return *this;
     }
 };

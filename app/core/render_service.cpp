@@ -196,8 +196,8 @@ void RenderService::loop() {
                                       ? 8
                                       : progressiveLevels(req.width, req.height).front();
                     const PixelMask changed =
-                        CpuRenderer::focalChangeMask(inputs, req.scene.settings, oldShape,
-                                                     lastImage.width(), lastImage.height());
+                        renderer.focalChangeMask(inputs, req.scene.settings, oldShape,
+                                                 lastImage.width(), lastImage.height());
                     if (f > 1 && changed.count() > 0) {
                         // A coarse picture first (item 1: within a UI frame of any change): the
                         // coarsest level cast only over the changed pixels' bound, shown only in

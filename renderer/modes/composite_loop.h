@@ -18,7 +18,8 @@ namespace focal::kernel {
 
 // One segment's walk over its blocks, context or focal (see compositeCells): which blocks are
 // merged from the pixel's cache, which are integrated (in stretches of consecutive blocks), and
-// the stores.
+// the stores. The segment's end blocks that its ends cut composite in pieces of kCutPieceCells
+// (context_cache.h), merged and stored like blocks through the pixel's CutBlockPieces.
 template <typename T>
 class ContextBlockRun {
 public:
@@ -37,16 +38,25 @@ public:
           m_cacheable(std::is_same_v<T, float> && px.values != nullptr &&
                       seg.opacityFactor == 1.0f) {}
 
-    // Before cells of block j are composited into `block`: merges the open block when j is a new
-    // one. The ray stops only where a cell makes its T <= eps (emit), as without blocks: a merge
-    // never stops it (with eps >= 1 a merged empty block would otherwise end it).
-    void open(std::int64_t j, AccumulatorT<T>& block) {
-        if (j != m_open) {
+    // Before cell k is composited into `block`: merges the open unit (block, or piece of a cut
+    // block) when k lies in a new one; returns the end (exclusive) of k's unit. The ray stops
+    // only where a cell makes its T <= eps (emit), as without blocks: a merge never stops it
+    // (with eps >= 1 a merged empty block would otherwise end it).
+    std::int64_t open(std::int64_t k, AccumulatorT<T>& block) {
+        const std::int64_t j = contextBlockOf(k);
+        const bool piece = cutAt(j);
+        // A unit's key is its first cell: a block's and its first piece's coincide, but a block
+        // is either cut or not.
+        const std::int64_t key =
+            piece ? (k >> kCutPieceShift) << kCutPieceShift : j << kContextBlockShift;
+        if (key != m_open) {
             if (m_open != kNone) {
                 flush(block, true);
             }
-            m_open = j;
+            m_open = key;
+            m_openPiece = piece;
         }
+        return key + (piece ? kCutPieceCells : kContextBlockCells);
     }
 
     // The segment's blocks in order: known ones merged, runs of the others integrated by
@@ -61,16 +71,21 @@ public:
         m_lastUncut = uncutAt(bLast);
         m_bFirst = bFirst;
         m_bLast = bLast;
+        if (m_cacheable && m_px.cut != nullptr) {
+            m_firstPieces = m_firstUncut ? nullptr : m_px.cut->of(bFirst);
+            m_lastPieces = m_lastUncut ? nullptr : m_px.cut->of(bLast);
+        }
         for (std::int64_t j = bFirst; j <= bLast;) {
+            if (cutAt(j)) {
+                if (!integrateCut(j, cells, block, walk)) {
+                    return;
+                }
+                m_nextStore = j + 1;
+                ++j;
+                continue;
+            }
             if (const ContextBlockValue* v = known(j)) {
-                // A block in which the ray's T crosses 1/2 or the termination threshold is
-                // integrated instead: that finds the hit cell, or where the ray stops.
-                const T t = static_cast<T>(v->t);
-                const T rayT = m_acc.transmittance * t;
-                if (!(m_record.firstHitT == kInfinity && rayT <= T(0.5)) && !(rayT <= m_eps)) {
-                    m_acc.addBlock(Vec3<T>(static_cast<T>(v->red()), static_cast<T>(v->g),
-                                           static_cast<T>(v->b)),
-                                   t);
+                if (merge(*v)) {
                     ++(m_focal ? m_counters.focalBlocksCached : m_counters.contextBlocksCached);
                     m_nextStore = j + 1;
                     ++j;
@@ -78,7 +93,7 @@ public:
                 }
             }
             std::int64_t j2 = j;
-            while (j2 < bLast && known(j2 + 1) == nullptr) {
+            while (j2 < bLast && !cutAt(j2 + 1) && known(j2 + 1) == nullptr) {
                 ++j2;
             }
             m_nextStore = j;
@@ -100,13 +115,73 @@ public:
 private:
     static constexpr std::int64_t kNone = std::numeric_limits<std::int64_t>::min();
 
+    // Merges a known value unless the ray's T crosses 1/2 or the termination threshold in it:
+    // such a unit is integrated instead, which finds the hit cell, or where the ray stops.
+    bool merge(const ContextBlockValue& v) {
+        const T t = static_cast<T>(v.t);
+        const T rayT = m_acc.transmittance * t;
+        if ((m_record.firstHitT == kInfinity && rayT <= T(0.5)) || rayT <= m_eps) {
+            return false;
+        }
+        m_acc.addBlock(Vec3<T>(static_cast<T>(v.red()), static_cast<T>(v.g), static_cast<T>(v.b)),
+                       t);
+        return true;
+    }
+
+    // Cut block j's pieces within the segment, as integrate() does blocks; false: terminated.
+    template <typename Walk>
+    bool integrateCut(std::int64_t j, const SegmentCells& cells, AccumulatorT<T>& block,
+                      Walk& walk) {
+        const std::int64_t kLo = std::max(cells.range.first, j * kContextBlockCells);
+        const std::int64_t kHi = std::min(cells.range.last, (j + 1) * kContextBlockCells - 1);
+        ContextBlockValue* pieces = j == m_bFirst ? m_firstPieces : m_lastPieces;
+        const std::int64_t pLast = kHi >> kCutPieceShift;
+        for (std::int64_t p = kLo >> kCutPieceShift; p <= pLast;) {
+            if (const ContextBlockValue* v = knownPiece(pieces, p)) {
+                if (merge(*v)) {
+                    ++m_counters.cutPiecesCached;
+                    m_nextPiece = p + 1;
+                    ++p;
+                    continue;
+                }
+            }
+            std::int64_t p2 = p;
+            while (p2 < pLast && knownPiece(pieces, p2 + 1) == nullptr) {
+                ++p2;
+            }
+            m_nextPiece = p;
+            m_pieces = pieces;
+            const bool go = walk(std::max(kLo, p * kCutPieceCells),
+                                 std::min(kHi, (p2 + 1) * kCutPieceCells - 1));
+            if (m_open != kNone) {
+                flush(block, go);
+            }
+            if (!go) {
+                return false;
+            }
+            storePieceIdentityBefore(p2 + 1);
+            p = p2 + 1;
+        }
+        return true;
+    }
+
     void flush(AccumulatorT<T>& block, bool complete) {
         m_acc.addBlock(block.colour, block.transmittance);
-        storeIdentityBefore(m_open);
-        if (complete) {
-            store(m_open, block.colour, block.transmittance);
+        if (m_openPiece) {
+            const std::int64_t p = m_open >> kCutPieceShift;
+            storePieceIdentityBefore(p);
+            if (complete) {
+                storePiece(p, block.colour, block.transmittance);
+            }
+            m_nextPiece = p + 1;
+        } else {
+            const std::int64_t j = m_open >> kContextBlockShift;
+            storeIdentityBefore(j);
+            if (complete) {
+                store(j, block.colour, block.transmittance);
+            }
+            m_nextStore = j + 1;
         }
-        m_nextStore = m_open + 1;
         block = AccumulatorT<T>{};
         m_open = kNone;
     }
@@ -120,6 +195,10 @@ private:
         }
         return j == m_bFirst ? m_firstUncut : (j == m_bLast ? m_lastUncut : uncutAt(j));
     }
+    // An end block that the segment's end cuts: composited in pieces.
+    bool cutAt(std::int64_t j) const {
+        return (j == m_bFirst && !m_firstUncut) || (j == m_bLast && !m_lastUncut);
+    }
     ContextBlockValue* slot(std::int64_t j) const {
         const std::int64_t i = j - m_px.firstBlock;
         return m_cacheable && i >= 0 && i < m_px.count && uncut(j) ? m_px.values + i : nullptr;
@@ -131,9 +210,33 @@ private:
         const ContextBlockValue* v = slot(j);
         return v != nullptr && v->known() && v->focal() == m_focal ? v : nullptr;
     }
+    // Piece p of a cut block whose group is `pieces`, when its cells (clipped to the ray's
+    // context domain) lie wholly inside the segment; null otherwise or without a group.
+    ContextBlockValue* pieceSlot(ContextBlockValue* pieces, std::int64_t p) const {
+        if (pieces == nullptr) {
+            return nullptr;
+        }
+        const double lo = std::max(m_lattice.tau(p * kCutPieceCells), m_px.rayA);
+        const double hi = std::min(m_lattice.tau((p + 1) * kCutPieceCells), m_px.rayB);
+        return m_seg.t0 <= lo && hi <= m_seg.t1 ? pieces + (p & (kCutPiecesPerBlock - 1)) : nullptr;
+    }
+    const ContextBlockValue* knownPiece(ContextBlockValue* pieces, std::int64_t p) const {
+        if (!m_px.read) {
+            return nullptr;
+        }
+        const ContextBlockValue* v = pieceSlot(pieces, p);
+        return v != nullptr && v->known() && v->focal() == m_focal ? v : nullptr;
+    }
     void store(std::int64_t j, const Vec3<T>& c, T t) {
         if constexpr (std::is_same_v<T, float>) {
             if (ContextBlockValue* v = slot(j)) {
+                *v = ContextBlockValue::of(c.x, c.y, c.z, t, m_focal);
+            }
+        }
+    }
+    void storePiece(std::int64_t p, const Vec3<T>& c, T t) {
+        if constexpr (std::is_same_v<T, float>) {
+            if (ContextBlockValue* v = pieceSlot(m_pieces, p)) {
                 *v = ContextBlockValue::of(c.x, c.y, c.z, t, m_focal);
             }
         }
@@ -143,6 +246,12 @@ private:
             store(j, Vec3<T>(0), T(1));
         }
         m_nextStore = std::max(m_nextStore, jEnd);
+    }
+    void storePieceIdentityBefore(std::int64_t pEnd) {
+        for (std::int64_t p = m_nextPiece; p < pEnd; ++p) {
+            storePiece(p, Vec3<T>(0), T(1));
+        }
+        m_nextPiece = std::max(m_nextPiece, pEnd);
     }
 
     const PixelBlocks& m_px;
@@ -154,12 +263,17 @@ private:
     RayRecord& m_record;
     bool m_focal;  // the focal segment's blocks (tagged apart from the context's)
     bool m_cacheable;
-    std::int64_t m_open = kNone;
+    std::int64_t m_open = kNone;  // the open unit's first cell
+    bool m_openPiece = false;     // ... and whether it is a piece of a cut block
     std::int64_t m_nextStore = 0;
+    std::int64_t m_nextPiece = 0;
     std::int64_t m_bFirst = kNone;  // the segment's end blocks (set by integrate)
     std::int64_t m_bLast = kNone;
     bool m_firstUncut = false;
     bool m_lastUncut = false;
+    ContextBlockValue* m_firstPieces = nullptr;  // the end blocks' groups of pieces, when kept
+    ContextBlockValue* m_lastPieces = nullptr;
+    ContextBlockValue* m_pieces = nullptr;  // the group of the cut block being walked
 };
 
 // Policy: bool pre(p, T& m) (false: cell contributes nothing, skip the sample);
@@ -256,9 +370,7 @@ inline void compositeCells(const FrameKernel<T, V>& fk, const RayKernel<T>& ray,
     // visitCells over k0..k1, opening each block where its cells start.
     auto scalarCells = [&](const SegmentCells& cells, std::int64_t k0, std::int64_t k1) {
         for (std::int64_t k = k0; k <= k1;) {
-            const std::int64_t j = contextBlockOf(k);
-            const std::int64_t kEnd = std::min(k1, (j + 1) * kContextBlockCells - 1);
-            blockRun->open(j, block);
+            const std::int64_t kEnd = std::min(k1, blockRun->open(k, block) - 1);
             if (!visitCells(ray, cells, k, kEnd, counters, visit)) {
                 return false;
             }
@@ -372,11 +484,9 @@ inline void compositeCells(const FrameKernel<T, V>& fk, const RayKernel<T>& ray,
                     };
                     for (int slot = 0; slot < s.count;) {
                         const int i = s.cell[slot];
-                        // Cells of this slot's block: the run's cells before the next block.
-                        const std::int64_t j = contextBlockOf(k + i);
-                        blockRun->open(j, block);
+                        // Cells of this slot's unit: the run's cells before the next one.
                         const int cellLimit = static_cast<int>(
-                            std::min<std::int64_t>((j + 1) * kContextBlockCells - k, kRunCells));
+                            std::min<std::int64_t>(blockRun->open(k + i, block) - k, kRunCells));
                         if (slotsComplete && ((s.exact >> slot) & 1u) == 0) {
                             bool crossed = false;
                             slot = compositeSlots(s, slot, cellLimit, crossed);

@@ -187,6 +187,7 @@ void bmIncrementalMove(benchmark::State& state) {
     const std::uint64_t fullRays = st.counters.raysCast;
     std::vector<double> cached;
     std::vector<double> focalCached;
+    std::vector<double> pieces;
     std::vector<double> ms;
     std::vector<double> rays;
     std::size_t k = 1;
@@ -197,6 +198,7 @@ void bmIncrementalMove(benchmark::State& state) {
         r.recastFocal(inputs(&next), settings, &previous, img, st);
         cached.push_back(static_cast<double>(st.counters.contextBlocksCached));
         focalCached.push_back(static_cast<double>(st.counters.focalBlocksCached));
+        pieces.push_back(static_cast<double>(st.counters.cutPiecesCached));
         state.SetIterationTime(st.frameMs * 1e-3);
         ms.push_back(st.frameMs);
         rays.push_back(static_cast<double>(st.counters.raysCast));
@@ -206,6 +208,7 @@ void bmIncrementalMove(benchmark::State& state) {
     state.counters["full_frame_rays"] = static_cast<double>(fullRays);
     state.counters["blocks_cached"] = median(cached);
     state.counters["focal_blocks_cached"] = median(focalCached);
+    state.counters["cut_pieces_cached"] = median(pieces);
     state.counters["cache_MiB"] = static_cast<double>(cache.memoryBytes()) / (1024.0 * 1024.0);
     state.counters["move_px"] = 5.0;
     state.SetLabel(s.volumeName);

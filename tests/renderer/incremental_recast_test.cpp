@@ -203,6 +203,7 @@ std::uint64_t runScript(ContextMode mode, bool cache = false,
     r.render(cachedInputsOf(st), settingsOf(st), incremental, stats);
     std::uint64_t blocksCached = 0;
     std::uint64_t focalBlocksCached = 0;
+    std::uint64_t piecesCached = 0;
     std::uint64_t terminated = 0;
     int steps = 0;
     std::uint64_t fullRays = 0;
@@ -222,6 +223,7 @@ std::uint64_t runScript(ContextMode mode, bool cache = false,
         }
         blocksCached += inc.counters.contextBlocksCached;
         focalBlocksCached += inc.counters.focalBlocksCached;
+        piecesCached += inc.counters.cutPiecesCached;
         Image full(kSize, kSize, true);
         FrameStats fs;
         r.render(in, s, full, fs);
@@ -246,6 +248,7 @@ std::uint64_t runScript(ContextMode mode, bool cache = false,
     if (!cache) {
         EXPECT_EQ(blocksCached, 0u);
         EXPECT_EQ(focalBlocksCached, 0u);
+        EXPECT_EQ(piecesCached, 0u);
     } else if (terminationEps < 1.0f) {
         // The recasts merged context blocks from the cache instead of re-integrating them (with
         // eps = 1 every block is one where the ray might stop: all are integrated) ...
@@ -257,8 +260,11 @@ std::uint64_t runScript(ContextMode mode, bool cache = false,
         }
         // ... and focal blocks wholly inside both the old and the new focal interval (which an
         // opaque context in front hides), whatever the context mode.
+        // The pieces of the blocks the focal interval's ends cut: a focal dvr region's in
+        // every mode, and the context's where it composites (boundary, dvr).
         if (contextTf == nullptr) {
             EXPECT_GT(focalBlocksCached, 0u) << toString(mode);
+            EXPECT_GT(piecesCached, 0u) << toString(mode);
         }
         EXPECT_TRUE(blockCache.valid());
         EXPECT_GT(blockCache.blockCount(), 0u);
@@ -465,6 +471,92 @@ TEST(IncrementalRecast, ContextCacheOnlyServesItsOwnKey) {
     RenderSettings mip = s;
     mip.focal.mode = FocalMode::Mip;
     EXPECT_EQ(maskedBlocks(in, mip).focalBlocksCached, 0u);  // mip keeps no blocks
+}
+
+// A small move leaves most pieces of the blocks that f_in and f_out cut on the same side of the
+// border: those are merged, not sampled again, and the picture is still a full render's.
+TEST(IncrementalRecast, SmallMoveMergesTheCutBlocksPieces) {
+    const Scene& sc = phantomScene();
+    for (const ContextMode mode : {ContextMode::Boundary, ContextMode::Dvr, ContextMode::Off}) {
+        CpuRenderer r;
+        RenderSettings s;
+        s.context.mode = mode;
+        s.sampling.stepAuto = true;  // the workbench's step: 64-cell blocks span ~7 voxels
+        ContextBlockCache cache;
+        FocalShape shape(Pose{sc.volume->centreWorld(), {1, 0, 0, 0}, dvec3(60.0)}, Sphere{});
+        RenderInputs in = sc.inputs();
+        in.contextCache = &cache;
+        in.focalShape = &shape;
+        Image img(kSize, kSize, true);
+        FrameStats st;
+        r.render(in, s, img, st);
+        std::uint64_t pieces = 0;
+        std::uint64_t rays = 0;
+        for (int i = 0; i < 4; ++i) {
+            const FocalShape previous = shape;
+            Pose p = shape.pose();
+            p.centreMm += dvec3(0.4, -0.3, 0.2);
+            shape.setPose(p);
+            r.recastFocal(in, s, &previous, img, st);
+            pieces += st.counters.cutPiecesCached;
+            rays += st.counters.raysCast;
+            RenderInputs plain = in;
+            plain.contextCache = nullptr;
+            Image full(kSize, kSize, true);
+            FrameStats fs;
+            r.render(plain, s, full, fs);
+            EXPECT_TRUE(test::bitIdentical(img, full)) << toString(mode) << " move " << i;
+            EXPECT_TRUE(sameDepth(img, full)) << toString(mode) << " move " << i;
+        }
+        // Each recast ray has two cut blocks of 8 pieces; a 0.5 mm move changes one or two of a
+        // block's pieces on most rays. Merged per ray (measured): boundary 11.6 (its empty
+        // pieces too), dvr 4.3 (rays stop in the context in front), off 1.9 (only the pieces
+        // inside the focal chord).
+        const std::uint64_t perRay =
+            mode == ContextMode::Boundary ? 8 : (mode == ContextMode::Dvr ? 3 : 1);
+        EXPECT_GT(rays, 1000u) << toString(mode);
+        EXPECT_GE(pieces, perRay * rays) << toString(mode);
+    }
+}
+
+// focalChangeMask reuses the renderer's last footprints: whatever the order of shapes and
+// cameras, it is the union of the two footprints computed afresh.
+TEST(IncrementalRecast, ChangeMaskFromRememberedFootprintsEqualsFreshOnes) {
+    const Scene& sc = phantomScene();
+    const dvec3 c = sc.volume->centreWorld();
+    const std::vector<FocalShape> shapes = {
+        FocalShape(Pose{c, {1, 0, 0, 0}, dvec3(50.0)}, Sphere{}),
+        FocalShape(Pose{c + dvec3(8.0, 0.0, 0.0), {1, 0, 0, 0}, dvec3(50.0)}, Sphere{}),
+        FocalShape(Pose{c, rotationFromEulerDeg(dvec3(0.0, 30.0, 10.0)), dvec3(40.0, 20.0, 30.0)},
+                   Box{}),
+    };
+    Camera moved = sc.camera;
+    moved.eyeMm.y += 15.0;
+    const Camera* cameras[] = {&sc.camera, &moved};
+    CpuRenderer r;
+    const RenderSettings s;
+    // {0, 1}, {0, 2}: the older remembered footprint is found, then a new one computed.
+    const int order[][3] = {{0, 1, 0}, {0, 2, 0}, {1, 2, 0}, {2, 0, 1}, {0, 0, 0},
+                            {2, 2, 1}, {1, 0, 1}, {0, 2, 0}, {2, 1, 1}, {1, 1, 0},
+                            {0, 1, 1}, {2, 0, 0}, {1, 2, 1}};
+    for (const auto& [from, to, cam] : order) {
+        RenderInputs in = sc.inputs();
+        in.camera = cameras[cam];
+        in.focalShape = &shapes[static_cast<std::size_t>(to)];
+        const FocalShape* previous = &shapes[static_cast<std::size_t>(from)];
+        const PixelMask got = r.focalChangeMask(in, s, previous, kSize, kSize);
+        const PixelMask want =
+            PixelMask::unite(focalFootprint(previous, *in.camera, kSize, kSize),
+                             focalFootprint(in.focalShape, *in.camera, kSize, kSize));
+        EXPECT_EQ(got.count(), want.count()) << from << " -> " << to << " camera " << cam;
+        for (int y = -2; y < kSize + 2; ++y) {
+            for (int x = -2; x < kSize + 2; ++x) {
+                ASSERT_EQ(got.test(x, y), want.test(x, y))
+                    << from << " -> " << to << " camera " << cam << " at " << x << "," << y;
+            }
+        }
+        EXPECT_GT(want.count(), 100u);
+    }
 }
 
 // The footprint is the renderer's per-pixel test: equal to brute force, including past the image

@@ -4,6 +4,7 @@
 // regressions: a step TF's LUT below its jump, and iso bricks holding NaN or Inf voxels.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <limits>
 #include <vector>
 
@@ -87,6 +88,84 @@ TEST(Skipping, OnEqualsOffBitForBitInEveryMode) {
             EXPECT_LE(son.counters.cellsSampled, soff.counters.cellsSampled);
         }
     }
+}
+
+// The renderer remembers the last brick tables it built (they cost a focal move 5 %): every frame
+// still skips exactly what its own grid, mode and TFs allow. A sequence that returns to earlier
+// inputs, changes one TF at a time, and swaps in another grid of the same size, each frame equal
+// to skipping off bit for bit and with the visible-brick count its inputs give afresh.
+TEST(Skipping, RememberedBrickTablesFollowGridModeAndTransferFunctions) {
+    const Scene a = makePhantomScene();
+    Scene b = a;  // the same size, other voxels: everything 300 HU brighter
+    std::vector<std::int16_t> brighter = a.volume->int16Voxels();
+    for (std::int16_t& v : brighter) {
+        v = static_cast<std::int16_t>(std::min(3000, v + 300));
+    }
+    b.volume = Volume::fromInt16(a.volume->geometry(), std::move(brighter));
+    b.prepare(RenderSettings{}, true);
+    ASSERT_EQ(a.bricks.brickCounts(), b.bricks.brickCounts());
+    ASSERT_NE(a.bricks.serial(), b.bricks.serial());
+    // Two focal TFs: one that sees bone alone, and the scene's (contrast vessels and bone), which
+    // sees bricks the other may skip.
+    TransferFunction boneFocal;
+    boneFocal.points = {TfPoint{999.0f, vec3(1.0f), 0.0f}, TfPoint{1000.0f, vec3(1.0f), 0.5f},
+                        TfPoint{3000.0f, vec3(1.0f), 0.5f}};
+    const FocalShape sphere(Pose{a.volume->centreWorld(), {1, 0, 0, 0}, dvec3(60.0)}, Sphere{});
+    struct Frame {
+        const Scene* scene;
+        ContextMode mode;
+        float isoHu;
+        bool wide;
+    };
+    const std::vector<Frame> frames = {
+        {&a, ContextMode::Boundary, 0.0f, false}, {&a, ContextMode::Boundary, 0.0f, true},
+        {&a, ContextMode::Boundary, 0.0f, false}, {&b, ContextMode::Boundary, 0.0f, false},
+        {&a, ContextMode::Dvr, 0.0f, false},      {&a, ContextMode::Iso, 150.0f, false},
+        {&a, ContextMode::Iso, 400.0f, false},    {&a, ContextMode::Iso, 150.0f, false},
+        {&b, ContextMode::Dvr, 0.0f, false},      {&a, ContextMode::Dvr, 0.0f, true},
+        {&a, ContextMode::Dvr, 0.0f, false},      {&b, ContextMode::Boundary, 0.0f, true},
+        {&a, ContextMode::Boundary, 0.0f, true},  {&a, ContextMode::Boundary, 0.0f, false},
+    };
+    // The visible count of a frame's inputs when first seen: computed, not remembered (no other
+    // test has these grids).
+    std::vector<std::pair<std::size_t, std::uint64_t>> firstSeen;
+    auto keyOf = [&](const Frame& f) {
+        return static_cast<std::size_t>(f.scene == &b) * 1000 +
+               static_cast<std::size_t>(f.mode) * 100 + static_cast<std::size_t>(f.isoHu / 10) +
+               (f.wide ? 50 : 0);
+    };
+    CpuRenderer r;
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+        const Frame& f = frames[i];
+        RenderSettings s;
+        s.context.mode = f.mode;
+        s.context.iso.valueHu = f.isoHu;
+        s.sampling.stepMm = 1.0f;
+        RenderInputs in = f.scene->inputs();
+        in.focalShape = &sphere;
+        if (!f.wide) {
+            in.focalTf = &boneFocal;
+        }
+        Image on(48, 48), off(48, 48);
+        FrameStats son, soff;
+        r.render(in, s, on, son);
+        s.skip.bricks = false;
+        r.render(in, s, off, soff);
+        EXPECT_TRUE(test::bitIdentical(on, off)) << "frame " << i;
+        EXPECT_GT(son.counters.cellsSkipped, 0u) << "frame " << i;
+        EXPECT_GT(test::imageAlphaSum(on), 1.0) << "frame " << i;
+        bool seen = false;
+        for (const auto& [key, visible] : firstSeen) {
+            if (key == keyOf(f)) {
+                EXPECT_EQ(son.bricksVisible, visible) << "frame " << i;
+                seen = true;
+            }
+        }
+        if (!seen) {
+            firstSeen.emplace_back(keyOf(f), son.bricksVisible);
+        }
+    }
+    EXPECT_EQ(firstSeen.size(), 9u);
 }
 
 TEST(Skipping, SkipsAtLeastHalfTheBricksOnABoneScene) {

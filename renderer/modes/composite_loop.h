@@ -43,24 +43,21 @@ public:
     // only where a cell makes its T <= eps (emit), as without blocks: a merge never stops it
     // (with eps >= 1 a merged empty block would otherwise end it).
     std::int64_t open(std::int64_t k, AccumulatorT<T>& block) {
-        const std::int64_t j = contextBlockOf(k);
-        const bool piece = cutAt(j);
-        // A unit's key is its first cell: a block's and its first piece's coincide, but a block
-        // is either cut or not.
-        const std::int64_t key =
-            piece ? (k >> kCutPieceShift) << kCutPieceShift : j << kContextBlockShift;
-        if (key != m_open) {
-            if (m_open != kNone) {
-                flush(block, true);
-            }
-            m_open = key;
-            m_openPiece = piece;
+        if (k < m_openEnd && k >= m_open) {
+            return m_openEnd;  // most cells: the open unit's
         }
-        return key + (piece ? kCutPieceCells : kContextBlockCells);
+        if (m_open != kNone) {
+            flush(block, true);
+        }
+        m_open = unitOf(k);
+        m_openEnd = nextUnit(m_open);
+        return m_openEnd;
     }
 
-    // The segment's blocks in order: known ones merged, runs of the others integrated by
-    // walk(kFrom, kTo) -> bool (false: terminated), which composites through open().
+    // The segment's units in order (blocks, and the pieces of its cut end blocks): known ones
+    // merged, each run of the others integrated by one walk(kFrom, kTo) -> bool (false:
+    // terminated), which composites through open(). One walk per run, across blocks and pieces
+    // alike: a walk split at each cut block cost a context-off frame 18 % (measured).
     template <typename Walk>
     void integrate(const SegmentCells& cells, AccumulatorT<T>& block, Walk&& walk) {
         const std::int64_t bFirst = contextBlockOf(cells.range.first);
@@ -75,45 +72,58 @@ public:
             m_firstPieces = m_firstUncut ? nullptr : m_px.cut->of(bFirst);
             m_lastPieces = m_lastUncut ? nullptr : m_px.cut->of(bLast);
         }
-        for (std::int64_t j = bFirst; j <= bLast;) {
-            if (cutAt(j)) {
-                if (!integrateCut(j, cells, block, walk)) {
-                    return;
-                }
-                m_nextStore = j + 1;
-                ++j;
-                continue;
-            }
-            if (const ContextBlockValue* v = known(j)) {
+        const std::int64_t end = cells.range.last + 1;
+        for (std::int64_t u = unitOf(cells.range.first); u < end;) {
+            if (const ContextBlockValue* v = knownUnit(u)) {
                 if (merge(*v)) {
-                    ++(m_focal ? m_counters.focalBlocksCached : m_counters.contextBlocksCached);
-                    m_nextStore = j + 1;
-                    ++j;
+                    ++(isPiece(u) ? m_counters.cutPiecesCached
+                                  : (m_focal ? m_counters.focalBlocksCached
+                                             : m_counters.contextBlocksCached));
+                    u = nextUnit(u);
+                    m_nextStore = u;
                     continue;
                 }
             }
-            std::int64_t j2 = j;
-            while (j2 < bLast && !cutAt(j2 + 1) && known(j2 + 1) == nullptr) {
-                ++j2;
+            std::int64_t uEnd = nextUnit(u);  // the run's end (exclusive), a unit boundary
+            while (uEnd < end && knownUnit(uEnd) == nullptr) {
+                uEnd = nextUnit(uEnd);
             }
-            m_nextStore = j;
-            const bool go = walk(std::max(cells.range.first, j * kContextBlockCells),
-                                 std::min(cells.range.last, (j2 + 1) * kContextBlockCells - 1));
+            m_nextStore = u;
+            const bool go =
+                walk(std::max(cells.range.first, u), std::min(cells.range.last, uEnd - 1));
             if (m_open != kNone) {
-                // The last block walked: complete, or cut short where the ray terminated (which
+                // The last unit walked: complete, or cut short where the ray terminated (which
                 // depends on T_acc: merged, not stored).
                 flush(block, go);
             }
             if (!go) {
                 return;
             }
-            storeIdentityBefore(j2 + 1);  // walked blocks nothing was composited in
-            j = j2 + 1;
+            storeIdentityBefore(uEnd);  // walked units nothing was composited in
+            u = uEnd;
         }
     }
 
 private:
     static constexpr std::int64_t kNone = std::numeric_limits<std::int64_t>::min();
+
+    // Units are named by their first cell: block j's is 64 j, piece p's 8 p (a block's and its
+    // first piece's coincide, but a block is either cut or not).
+    bool isPiece(std::int64_t u) const { return cutAt(contextBlockOf(u)); }
+    std::int64_t unitOf(std::int64_t k) const {
+        const std::int64_t j = contextBlockOf(k);
+        return cutAt(j) ? (k >> kCutPieceShift) << kCutPieceShift : j << kContextBlockShift;
+    }
+    std::int64_t nextUnit(std::int64_t u) const {
+        return u + (isPiece(u) ? kCutPieceCells : kContextBlockCells);
+    }
+    ContextBlockValue* piecesOf(std::int64_t j) const {
+        return j == m_bFirst ? m_firstPieces : (j == m_bLast ? m_lastPieces : nullptr);
+    }
+    const ContextBlockValue* knownUnit(std::int64_t u) const {
+        const std::int64_t j = contextBlockOf(u);
+        return cutAt(j) ? knownPiece(piecesOf(j), u >> kCutPieceShift) : known(j);
+    }
 
     // Merges a known value unless the ray's T crosses 1/2 or the termination threshold in it:
     // such a unit is integrated instead, which finds the hit cell, or where the ray stops.
@@ -128,62 +138,16 @@ private:
         return true;
     }
 
-    // Cut block j's pieces within the segment, as integrate() does blocks; false: terminated.
-    template <typename Walk>
-    bool integrateCut(std::int64_t j, const SegmentCells& cells, AccumulatorT<T>& block,
-                      Walk& walk) {
-        const std::int64_t kLo = std::max(cells.range.first, j * kContextBlockCells);
-        const std::int64_t kHi = std::min(cells.range.last, (j + 1) * kContextBlockCells - 1);
-        ContextBlockValue* pieces = j == m_bFirst ? m_firstPieces : m_lastPieces;
-        const std::int64_t pLast = kHi >> kCutPieceShift;
-        for (std::int64_t p = kLo >> kCutPieceShift; p <= pLast;) {
-            if (const ContextBlockValue* v = knownPiece(pieces, p)) {
-                if (merge(*v)) {
-                    ++m_counters.cutPiecesCached;
-                    m_nextPiece = p + 1;
-                    ++p;
-                    continue;
-                }
-            }
-            std::int64_t p2 = p;
-            while (p2 < pLast && knownPiece(pieces, p2 + 1) == nullptr) {
-                ++p2;
-            }
-            m_nextPiece = p;
-            m_pieces = pieces;
-            const bool go = walk(std::max(kLo, p * kCutPieceCells),
-                                 std::min(kHi, (p2 + 1) * kCutPieceCells - 1));
-            if (m_open != kNone) {
-                flush(block, go);
-            }
-            if (!go) {
-                return false;
-            }
-            storePieceIdentityBefore(p2 + 1);
-            p = p2 + 1;
-        }
-        return true;
-    }
-
     void flush(AccumulatorT<T>& block, bool complete) {
         m_acc.addBlock(block.colour, block.transmittance);
-        if (m_openPiece) {
-            const std::int64_t p = m_open >> kCutPieceShift;
-            storePieceIdentityBefore(p);
-            if (complete) {
-                storePiece(p, block.colour, block.transmittance);
-            }
-            m_nextPiece = p + 1;
-        } else {
-            const std::int64_t j = m_open >> kContextBlockShift;
-            storeIdentityBefore(j);
-            if (complete) {
-                store(j, block.colour, block.transmittance);
-            }
-            m_nextStore = j + 1;
+        storeIdentityBefore(m_open);
+        if (complete) {
+            storeUnit(m_open, block.colour, block.transmittance);
         }
+        m_nextStore = m_openEnd;
         block = AccumulatorT<T>{};
         m_open = kNone;
+        m_openEnd = kNone;
     }
     // Cells of block j clipped to the ray's context domain lie wholly inside this segment.
     bool uncutAt(std::int64_t j) const { return blockInsideSegment(m_lattice, j, m_px, m_seg); }
@@ -227,31 +191,21 @@ private:
         const ContextBlockValue* v = pieceSlot(pieces, p);
         return v != nullptr && v->known() && v->focal() == m_focal ? v : nullptr;
     }
-    void store(std::int64_t j, const Vec3<T>& c, T t) {
+    void storeUnit(std::int64_t u, const Vec3<T>& c, T t) {
         if constexpr (std::is_same_v<T, float>) {
-            if (ContextBlockValue* v = slot(j)) {
+            const std::int64_t j = contextBlockOf(u);
+            ContextBlockValue* v = cutAt(j) ? pieceSlot(piecesOf(j), u >> kCutPieceShift) : slot(j);
+            if (v != nullptr) {
                 *v = ContextBlockValue::of(c.x, c.y, c.z, t, m_focal);
             }
         }
     }
-    void storePiece(std::int64_t p, const Vec3<T>& c, T t) {
-        if constexpr (std::is_same_v<T, float>) {
-            if (ContextBlockValue* v = pieceSlot(m_pieces, p)) {
-                *v = ContextBlockValue::of(c.x, c.y, c.z, t, m_focal);
-            }
+    // The units from m_nextStore up to uEnd (exclusive) were walked and composited nothing.
+    void storeIdentityBefore(std::int64_t uEnd) {
+        for (std::int64_t u = m_nextStore; u < uEnd; u = nextUnit(u)) {
+            storeUnit(u, Vec3<T>(0), T(1));
         }
-    }
-    void storeIdentityBefore(std::int64_t jEnd) {
-        for (std::int64_t j = m_nextStore; j < jEnd; ++j) {
-            store(j, Vec3<T>(0), T(1));
-        }
-        m_nextStore = std::max(m_nextStore, jEnd);
-    }
-    void storePieceIdentityBefore(std::int64_t pEnd) {
-        for (std::int64_t p = m_nextPiece; p < pEnd; ++p) {
-            storePiece(p, Vec3<T>(0), T(1));
-        }
-        m_nextPiece = std::max(m_nextPiece, pEnd);
+        m_nextStore = std::max(m_nextStore, uEnd);
     }
 
     const PixelBlocks& m_px;
@@ -263,17 +217,15 @@ private:
     RayRecord& m_record;
     bool m_focal;  // the focal segment's blocks (tagged apart from the context's)
     bool m_cacheable;
-    std::int64_t m_open = kNone;  // the open unit's first cell
-    bool m_openPiece = false;     // ... and whether it is a piece of a cut block
-    std::int64_t m_nextStore = 0;
-    std::int64_t m_nextPiece = 0;
-    std::int64_t m_bFirst = kNone;  // the segment's end blocks (set by integrate)
+    std::int64_t m_open = kNone;     // the open unit (its first cell) ...
+    std::int64_t m_openEnd = kNone;  // ... and the next unit's
+    std::int64_t m_nextStore = 0;    // the first unit not yet stored
+    std::int64_t m_bFirst = kNone;   // the segment's end blocks (set by integrate)
     std::int64_t m_bLast = kNone;
     bool m_firstUncut = false;
     bool m_lastUncut = false;
     ContextBlockValue* m_firstPieces = nullptr;  // the end blocks' groups of pieces, when kept
     ContextBlockValue* m_lastPieces = nullptr;
-    ContextBlockValue* m_pieces = nullptr;  // the group of the cut block being walked
 };
 
 // Policy: bool pre(p, T& m) (false: cell contributes nothing, skip the sample);

@@ -492,13 +492,14 @@ void updateRender(Workbench& wb) {
                 // What the full-quality frame cast, so a latency can be explained.
                 std::printf(
                     "focal: focal move: first picture %.1f ms (1/%d), full quality %.1f ms "
-                    "(%llu rays, %.2f M cells, %llu context and %llu focal blocks from the "
-                    "cache)\n",
+                    "(%llu rays, %.2f M cells, %llu context and %llu focal blocks and %llu "
+                    "cut-block pieces from the cache)\n",
                     wb.latencyFirstMs, wb.latencyFirstLevel, ms,
                     static_cast<unsigned long long>(frame->stats.counters.raysCast),
                     static_cast<double>(frame->stats.counters.cellsSampled) * 1e-6,
                     static_cast<unsigned long long>(frame->stats.counters.contextBlocksCached),
-                    static_cast<unsigned long long>(frame->stats.counters.focalBlocksCached));
+                    static_cast<unsigned long long>(frame->stats.counters.focalBlocksCached),
+                    static_cast<unsigned long long>(frame->stats.counters.cutPiecesCached));
             }
         }
         if (frame->downscale == 1) {

@@ -140,6 +140,13 @@ private:
 
     void flush(AccumulatorT<T>& block, bool complete) {
         m_acc.addBlock(block.colour, block.transmittance);
+        if (!m_cacheable) {
+            // Nothing to store (no cache, or a ghosted front): the merge is all there is.
+            block = AccumulatorT<T>{};
+            m_open = kNone;
+            m_openEnd = kNone;
+            return;
+        }
         storeIdentityBefore(m_open);
         if (complete) {
             storeUnit(m_open, block.colour, block.transmittance);

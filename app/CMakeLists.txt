@@ -6,6 +6,7 @@ find_package(CLI11 REQUIRED)
 
 add_library(focal_cli STATIC
     cli/cli_common.cpp
+    cli/commands.cpp
     cli/info_command.cpp
     cli/features_command.cpp
     cli/convert_command.cpp

@@ -14,7 +14,6 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <memory>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -23,7 +22,7 @@
 
 #include "app/cli/bench_report.h"
 #include "app/cli/cli_common.h"
-#include "app/cli/commands.h"
+#include "app/cli/command_options.h"
 #include "io/preset_io.h"
 #include "renderer/brick_grid.h"
 #include "renderer/cpu_renderer.h"
@@ -35,20 +34,6 @@ namespace focal::cli {
 namespace {
 
 namespace fs = std::filesystem;
-
-struct BenchOptions {
-    std::vector<std::string> volumes;
-    std::vector<std::string> presets;
-    std::string out;
-    std::string size;
-    std::string doc;
-    std::string stressLog;
-    int views = 3;
-    int repeat = 3;
-    bool quick = false;
-    bool noConvergence = false;
-    std::string commandLine;
-};
 
 constexpr double kRmseTarget = 1.0 / 255.0;
 
@@ -334,6 +319,8 @@ std::string volumeTag(const std::string& path) {
     return t.empty() ? "volume" : t;
 }
 
+}  // namespace
+
 int runBench(const BenchOptions& o) {
     const auto tStart = std::chrono::steady_clock::now();
     fs::create_directories(o.out);
@@ -592,51 +579,6 @@ int runBench(const BenchOptions& o) {
     std::ofstream(fs::path(o.out) / "bench_report.md") << doc.str();
     std::printf("focal bench: done in %.0f s\n", totalS);
     return 0;
-}
-
-}  // namespace
-
-void addBenchCommand(CLI::App& app, int& exitCode) {
-    auto opts = std::make_shared<BenchOptions>();
-    CLI::App* cmd = app.add_subcommand(
-        "bench",
-        "Time against error: sweep step, termination, skipping, jitter, operator, "
-        "threads, size and precision against the reference mode; CSV, Markdown, SVG");
-    cmd->add_option("volumes", opts->volumes, "volume(s): file, DICOM folder or phantom[:WxHxD]")
-        ->required();
-    cmd->add_option("--presets", opts->presets,
-                    "preset JSON files (default: presets/liver-{boundary,dmip,iso,dvr}.json)")
-        ->delimiter(',');
-    cmd->add_option("--out", opts->out, "output directory (created)")->required();
-    cmd->add_option("--size", opts->size, "image size WxH (default 512x512, --quick 256x256)");
-    cmd->add_option("--views", opts->views, "views per point")->check(CLI::Range(1, 9));
-    cmd->add_option("--repeat", opts->repeat, "timed frames per view")->check(CLI::Range(1, 50));
-    cmd->add_flag("--quick", opts->quick, "256x256, 2 views, 1 timed frame each, no size sweep");
-    cmd->add_flag("--no-convergence", opts->noConvergence, "skip the convergence study");
-    cmd->add_option("--doc", opts->doc, "also write the full report to this Markdown file");
-    cmd->add_option("--stress-log", opts->stressLog,
-                    "include the summary line of this `focal stress` output in the report");
-    cmd->callback([opts, &exitCode, cmd]() {
-        std::string line = "focal bench";
-        for (const std::string& v : opts->volumes) {
-            line += " " + v;
-        }
-        for (const auto* opt : cmd->get_options()) {
-            if (opt->count() > 0 && !opt->get_positional() && opt->get_name() != "--help") {
-                const std::string name = opt->get_name();
-                line += " " + name;
-                if (name != "--quick" && name != "--no-convergence") {
-                    std::string joined;
-                    for (const std::string& r : opt->results()) {
-                        joined += (joined.empty() ? "" : ",") + r;
-                    }
-                    line += " " + joined;
-                }
-            }
-        }
-        opts->commandLine = line;
-        exitCode = runBench(*opts);
-    });
 }
 
 }  // namespace focal::cli

@@ -8,7 +8,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <memory>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -16,7 +15,7 @@
 #include <vector>
 
 #include "app/cli/cli_common.h"
-#include "app/cli/commands.h"
+#include "app/cli/command_options.h"
 #include "app/cli/compare.h"
 #include "app/cli/preset_scene.h"
 #include "io/image_io.h"
@@ -28,20 +27,6 @@
 
 namespace focal::cli {
 namespace {
-
-struct CompareOptions {
-    std::string presetA;
-    std::string presetB;
-    std::string volume;
-    std::string labels;
-    std::string out;
-    std::string size;
-    std::vector<std::string> setA;
-    std::vector<std::string> setB;
-    int repeat = 3;
-    int threads = 0;
-    float gain = 10.0f;
-};
 
 std::string jsonNumber(double v) {
     if (!std::isfinite(v)) {
@@ -137,6 +122,8 @@ io::Rgba8Image sideBySide(const Rendered& a, const Rendered& b, const Image& dif
     return out;
 }
 
+}  // namespace
+
 int runCompare(const CompareOptions& o) {
     std::optional<tbb::global_control> threads;
     if (o.threads > 0) {
@@ -218,32 +205,6 @@ int runCompare(const CompareOptions& o) {
     }
     std::printf("%s", js.str().c_str());
     return 0;
-}
-
-}  // namespace
-
-void addCompareCommand(CLI::App& app, int& exitCode) {
-    auto opts = std::make_shared<CompareOptions>();
-    CLI::App* cmd = app.add_subcommand(
-        "compare",
-        "Render two presets on one volume; write both, their difference and metrics.json");
-    cmd->add_option("a", opts->presetA, "preset A (JSON)")->required();
-    cmd->add_option("b", opts->presetB, "preset B (JSON)")->required();
-    cmd->add_option("--volume", opts->volume,
-                    "DICOM folder/file, .nrrd/.nhdr, .nii(.gz), .mha/.mhd or phantom[:WxHxD]")
-        ->required();
-    cmd->add_option("--out", opts->out, "output directory (created)")->required();
-    cmd->add_option("--size", opts->size, "image size WxH (default: preset A's)");
-    cmd->add_option("--set-a", opts->setA, "override a field of A: json.path=value (repeatable)");
-    cmd->add_option("--set-b", opts->setB, "override a field of B: json.path=value (repeatable)");
-    cmd->add_option("--labels", opts->labels,
-                    "label volume for label objects (the CT's grid), or `phantom` for the built-in "
-                    "phantom's; default: each session's session.label_volume");
-    cmd->add_option("--repeat", opts->repeat, "frames per preset; ms is their median")
-        ->check(CLI::PositiveNumber);
-    cmd->add_option("--threads", opts->threads, "limit the TBB worker threads (0: all cores)");
-    cmd->add_option("--gain", opts->gain, "scale of the viewable difference image (diff.png)");
-    cmd->callback([opts, &exitCode]() { exitCode = runCompare(*opts); });
 }
 
 }  // namespace focal::cli

@@ -2,21 +2,12 @@
 // resampling, padding -> air, NaN policy) and writes it as gzip NRRD with ITK (io::writeNrrd).
 // METHOD §0: the geometry written is the loaded Volume's (LPS mm); voxels keep their type.
 #include <cstdio>
-#include <memory>
 #include <string>
 
 #include "app/cli/cli_common.h"
-#include "app/cli/commands.h"
+#include "app/cli/command_options.h"
 
 namespace focal::cli {
-namespace {
-
-struct ConvertOptions {
-    std::string input;
-    std::string output;
-    std::string series;
-    bool strict = false;
-};
 
 int runConvert(const ConvertOptions& o) {
     io::LoadOptions options;
@@ -32,19 +23,6 @@ int runConvert(const ConvertOptions& o) {
     std::printf("wrote %s: %d x %d x %d, %s\n", o.output.c_str(), d.x, d.y, d.z,
                 v->voxelType() == VoxelType::Int16 ? "int16" : "float32");
     return 0;
-}
-
-}  // namespace
-
-void addConvertCommand(CLI::App& app, int& exitCode) {
-    auto options = std::make_shared<ConvertOptions>();
-    CLI::App* cmd =
-        app.add_subcommand("convert", "Load any input and write it as NRRD (gzip) with ITK");
-    cmd->add_option("input", options->input, "any input `focal info` accepts")->required();
-    cmd->add_option("output", options->output, "output .nrrd file")->required();
-    cmd->add_option("--series", options->series, "DICOM folder: load this SeriesInstanceUID");
-    cmd->add_flag("--strict", options->strict, "refuse gantry tilt and non-uniform slice spacing");
-    cmd->callback([options, &exitCode]() { exitCode = runConvert(*options); });
 }
 
 }  // namespace focal::cli

@@ -7,30 +7,17 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
 
 #include "app/cli/cli_common.h"
-#include "app/cli/commands.h"
+#include "app/cli/command_options.h"
 #include "renderer/brick_grid.h"
 #include "renderer/feature_volumes.h"
 
 namespace focal::cli {
 namespace {
-
-struct FeaturesOptions {
-    std::string input;
-    std::string outDir;
-    std::string op = "zh";
-    double sigmaMm = 0.0;
-    std::string tau = "0";
-    std::string tauLow;
-    std::string contour = "value";
-    int threads = 0;
-    int brickSize = BrickGrid::kDefaultBrickSize;
-};
 
 // "12.5" -> absolute value/mm; "p90" or "90%" -> percentile. Throws std::invalid_argument.
 std::pair<TauMode, double> parseTau(const std::string& text) {
@@ -61,6 +48,8 @@ std::pair<TauMode, double> parseTau(const std::string& text) {
 double msSince(std::chrono::steady_clock::time_point t0) {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
+
+}  // namespace
 
 int runFeatures(const FeaturesOptions& o) {
     std::optional<tbb::global_control> threads;
@@ -169,29 +158,6 @@ int runFeatures(const FeaturesOptions& o) {
                 static_cast<double>(f->memoryBytes()) / static_cast<double>(n), peakRssMiB());
     std::printf("wrote: %s/{gradient_magnitude,boundary_mask,contour}.nrrd\n", o.outDir.c_str());
     return 0;
-}
-
-}  // namespace
-
-void addFeaturesCommand(CLI::App& app, int& exitCode) {
-    auto options = std::make_shared<FeaturesOptions>();
-    CLI::App* cmd = app.add_subcommand(
-        "features", "compute |g|, the boundary mask and the contour volume; write them as NRRD");
-    cmd->add_option("input", options->input,
-                    "DICOM folder, NRRD/NIfTI/MHA file, or phantom[:WxHxD]")
-        ->required();
-    cmd->add_option("--out", options->outDir, "output folder")->required();
-    cmd->add_option("--operator", options->op, "gradient operator: zh (default), central, sobel");
-    cmd->add_option("--sigma", options->sigmaMm, "Gaussian pre-smoothing in mm (0 = off)");
-    cmd->add_option("--tau", options->tau,
-                    "NMS threshold: value/mm (0 = the paper), or a percentile p90 / 90%");
-    cmd->add_option("--tau-low", options->tauLow,
-                    "hysteresis low threshold (same form as --tau); --tau is then the high one");
-    cmd->add_option("--contour", options->contour,
-                    "contour volume holds: value (default) or gradient");
-    cmd->add_option("--brick", options->brickSize, "brick size in voxels (default 8)");
-    cmd->add_option("--threads", options->threads, "TBB threads (0 = all)");
-    cmd->callback([options, &exitCode]() { exitCode = runFeatures(*options); });
 }
 
 }  // namespace focal::cli

@@ -12,18 +12,10 @@
 #include <vector>
 
 #include "app/cli/cli_common.h"
-#include "app/cli/commands.h"
+#include "app/cli/command_options.h"
 
 namespace focal::cli {
 namespace {
-
-struct InfoOptions {
-    std::string path;
-    std::string series;
-    bool strict = false;
-    bool refuseNonFinite = false;
-    int bench = 0;
-};
 
 double rssMiB(const char* field) {
     std::ifstream status("/proc/self/status");
@@ -106,6 +98,8 @@ Stats statistics(const Volume& v, const std::vector<double>& percentiles, int te
     }
     return s;
 }
+
+}  // namespace
 
 int runInfo(const InfoOptions& o) {
     io::LoadOptions options;
@@ -201,25 +195,6 @@ int runInfo(const InfoOptions& o) {
                     ms.front(), ms[ms.size() / 2], ms.back());
     }
     return 0;
-}
-
-}  // namespace
-
-void addInfoCommand(CLI::App& app, int& exitCode) {
-    auto options = std::make_shared<InfoOptions>();
-    CLI::App* cmd = app.add_subcommand(
-        "info", "Load a volume and print its geometry, value statistics, histogram and warnings");
-    cmd->add_option(
-           "path", options->path,
-           "DICOM folder or file, .nrrd/.nhdr, .nii/.nii.gz, .mha/.mhd, or phantom[:WxHxD]")
-        ->required();
-    cmd->add_option("--series", options->series, "DICOM folder: load this SeriesInstanceUID");
-    cmd->add_flag("--strict", options->strict, "refuse gantry tilt and non-uniform slice spacing");
-    cmd->add_flag("--refuse-nan", options->refuseNonFinite,
-                  "refuse NaN/Inf voxels instead of replacing them");
-    cmd->add_option("--bench", options->bench, "load N more times and print the load times")
-        ->check(CLI::Range(0, 100));
-    cmd->callback([options, &exitCode]() { exitCode = runInfo(*options); });
 }
 
 }  // namespace focal::cli

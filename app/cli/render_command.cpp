@@ -7,14 +7,13 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
-#include <memory>
 #include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "app/cli/cli_common.h"
-#include "app/cli/commands.h"
+#include "app/cli/command_options.h"
 #include "app/cli/preset_scene.h"
 #include "io/image_io.h"
 #include "io/preset_io.h"
@@ -24,22 +23,6 @@
 
 namespace focal::cli {
 namespace {
-
-struct RenderOptions {
-    std::string volume;
-    std::string preset;
-    std::vector<std::string> overrides;
-    std::string size;
-    std::string out;
-    std::string pfm;
-    std::string stats;
-    std::string mode;
-    std::string labels;
-    double stepMm = 0.0;
-    bool reference = false;
-    int repeat = 1;
-    int threads = 0;
-};
 
 double msSince(std::chrono::steady_clock::time_point t0) {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -65,6 +48,8 @@ void parseSize(const std::string& s, int& w, int& h) {
     w = pw;
     h = ph;
 }
+
+}  // namespace
 
 int runRender(const RenderOptions& o) {
     std::optional<tbb::global_control> threads;
@@ -191,35 +176,6 @@ int runRender(const RenderOptions& o) {
         std::fprintf(stderr, "%s", js.str().c_str());
     }
     return 0;
-}
-
-}  // namespace
-
-void addRenderCommand(CLI::App& app, int& exitCode) {
-    auto opts = std::make_shared<RenderOptions>();
-    CLI::App* cmd = app.add_subcommand(
-        "render", "Render VOLUME headless with a preset; writes PNG (+ PFM) and frame statistics");
-    cmd->add_option("volume", opts->volume,
-                    "DICOM folder/file, .nrrd/.nhdr, .nii(.gz), .mha/.mhd or phantom[:WxHxD]")
-        ->required();
-    cmd->add_option("--preset", opts->preset, "preset JSON (schema: presets/README.md)")
-        ->required();
-    cmd->add_option("--set", opts->overrides,
-                    "override a preset field: json.path=value (repeatable)");
-    cmd->add_option("--size", opts->size, "image size WxH (default: the preset's)");
-    cmd->add_option("--out", opts->out, "8-bit PNG output");
-    cmd->add_option("--float", opts->pfm, "float PFM output (linear premultiplied RGBA)");
-    cmd->add_option("--stats", opts->stats, "frame statistics JSON (default: printed to stderr)");
-    cmd->add_option("--mode", opts->mode, "context mode: " + validNames<ContextMode>());
-    cmd->add_option("--step", opts->stepMm, "sampling step h in mm");
-    cmd->add_flag("--reference", opts->reference,
-                  "reference mode: double, h = s_min/16, exact TF, no jitter/termination/skipping");
-    cmd->add_option("--labels", opts->labels,
-                    "label volume for label objects (the CT's grid), or `phantom` for the built-in "
-                    "phantom's; default: the sidecar's session.label_volume");
-    cmd->add_option("--repeat", opts->repeat, "render N frames, report the median frame_ms");
-    cmd->add_option("--threads", opts->threads, "limit the TBB worker threads (0: all cores)");
-    cmd->callback([opts, &exitCode]() { exitCode = runRender(*opts); });
 }
 
 }  // namespace focal::cli

@@ -10,27 +10,14 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <memory>
 #include <string>
 #include <vector>
 
-#include "app/cli/commands.h"
+#include "app/cli/command_options.h"
 #include "app/cli/stress_scenes.h"
 
 namespace focal::cli {
 namespace {
-
-struct StressOptions {
-    std::uint64_t seed = 1;
-    long long count = 1000;
-    int size = 32;
-    int threads = 8;
-    bool injectNan = false;
-    bool noNamed = false;
-    std::string out = "stress-failures";
-    std::string replay;
-    std::string caseName;
-};
 
 constexpr int kFailureExit = 3;
 
@@ -96,6 +83,8 @@ int runReplay(const StressOptions& o, StressChecker& checker) {
     std::printf("replayed %zu reproducer(s), %d fail\n", dirs.size(), failed);
     return failed > 0 ? kFailureExit : 0;
 }
+
+}  // namespace
 
 int runStress(const StressOptions& o) {
     for (int sig : {SIGSEGV, SIGFPE, SIGILL, SIGABRT, SIGBUS}) {
@@ -177,34 +166,6 @@ int runStress(const StressOptions& o) {
         static_cast<unsigned long long>(failures), seconds,
         seconds > 0.0 ? static_cast<double>(total) / seconds : 0.0, std::max(1, o.threads));
     return failures > 0 ? kFailureExit : 0;
-}
-
-}  // namespace
-
-void addStressCommand(CLI::App& app, int& exitCode) {
-    auto opts = std::make_shared<StressOptions>();
-    CLI::App* cmd = app.add_subcommand(
-        "stress",
-        "Seeded numerical stress search: every pixel finite, in [0, 1], c <= alpha, identical "
-        "for 1 and N threads and with skipping on/off (exit 3 when a failure is found)");
-    cmd->add_option("--seed", opts->seed, "seed of the random scenes")->capture_default_str();
-    cmd->add_option("--count", opts->count, "number of random scenes (the named ones run too)")
-        ->capture_default_str();
-    cmd->add_option("--size", opts->size, "largest volume edge and image edge")
-        ->check(CLI::Range(1, 256))
-        ->capture_default_str();
-    cmd->add_option("--threads", opts->threads, "thread count compared against 1 thread")
-        ->check(CLI::Range(2, 256))
-        ->capture_default_str();
-    cmd->add_flag("--inject-nan", opts->injectNan,
-                  "plant a NaN in one output pixel of the first scene (it must be found)");
-    cmd->add_flag("--no-named", opts->noNamed, "skip the fixed list of named scenes");
-    cmd->add_option("--out", opts->out, "directory for reproducers of failing scenes")
-        ->capture_default_str();
-    cmd->add_option("--replay", opts->replay,
-                    "re-check the reproducer(s) in DIR (a case directory or a directory of them)");
-    cmd->add_option("--case", opts->caseName, "run one scene: named/<i> or random/<seed>/<index>");
-    cmd->callback([opts, &exitCode]() { exitCode = runStress(*opts); });
 }
 
 }  // namespace focal::cli

@@ -74,10 +74,8 @@ void CutBlockPieces::holdFor(std::int64_t j0, std::int64_t j1) {
         if (j == kNoBlock || of(j) != nullptr) {
             continue;
         }
+        // At most two blocks are wanted, and j is not held: a group not kept is free.
         const int g = keep[0] ? 1 : 0;
-        if (keep[g]) {
-            continue;  // unreachable: two wanted blocks, both held
-        }
         block[g] = j;
         keep[g] = true;
         for (ContextBlockValue& v : pieces[g]) {

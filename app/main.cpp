@@ -1,6 +1,7 @@
 // Entry point of `focal`: parses the command line; a subcommand runs headless, none opens the
 // workbench. Every user error ends here as one line "focal: error: ..." (or CLI11's "--flag: ...")
 // and a non-zero exit code. METHOD: none.
+#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
 #include <string>
@@ -55,13 +56,7 @@ int main(int argc, char** argv) {
         ->check(CLI::Validator(checkUiScale, "", "ui-scale"));
 #endif
     int exitCode = 0;
-    focal::cli::addInfoCommand(app, exitCode);
-    focal::cli::addFeaturesCommand(app, exitCode);
-    focal::cli::addConvertCommand(app, exitCode);
-    focal::cli::addRenderCommand(app, exitCode);
-    focal::cli::addCompareCommand(app, exitCode);
-    focal::cli::addStressCommand(app, exitCode);
-    focal::cli::addBenchCommand(app, exitCode);
+    focal::cli::addHeadlessCommands(app, exitCode);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

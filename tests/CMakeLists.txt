@@ -45,6 +45,11 @@ focal_add_gtest(precision_tests unit 300 renderer/precision_test.cpp LIBS focal_
 target_compile_definitions(precision_tests PRIVATE FOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 focal_add_gtest(precision_data_tests data 600 renderer/precision_test.cpp LIBS focal_cli)
 target_compile_definitions(precision_data_tests PRIVATE FOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}" FOCAL_PRECISION_DATA=1)
+if(FOCAL_SANITIZE)
+    # The sanitizers look for memory and UB errors, which 128^2 reaches on the same paths: at
+    # 256^2 this one test took 113 s of the ASan pass's 196 s on 2 cores (Release: 32 s).
+    target_compile_definitions(precision_data_tests PRIVATE FOCAL_PRECISION_DEFAULT_SIZE=128)
+endif()
 add_subdirectory(io)
 if(FOCAL_BUILD_BENCH)
     add_subdirectory(bench)

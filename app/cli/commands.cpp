@@ -3,6 +3,7 @@
 // METHOD: none (command-line surface); docs/CLI.md lists every command and option.
 #include "app/cli/commands.h"
 
+#include <CLI/CLI.hpp>
 #include <memory>
 #include <string>
 
@@ -178,6 +179,28 @@ void addBenchCommand(CLI::App& app, int& exitCode) {
         opts->commandLine = line;
         exitCode = runBench(*opts);
     });
+}
+
+void addHeadlessCommands(CLI::App& app, int& exitCode) {
+    addInfoCommand(app, exitCode);
+    addFeaturesCommand(app, exitCode);
+    addConvertCommand(app, exitCode);
+    addRenderCommand(app, exitCode);
+    addCompareCommand(app, exitCode);
+    addStressCommand(app, exitCode);
+    addBenchCommand(app, exitCode);
+}
+
+int runHeadless(const std::vector<std::string>& args) {
+    CLI::App app{"focal"};
+    int exitCode = -1;
+    addHeadlessCommands(app, exitCode);
+    std::vector<const char*> argv{"focal"};
+    for (const std::string& a : args) {
+        argv.push_back(a.c_str());
+    }
+    app.parse(static_cast<int>(argv.size()), argv.data());
+    return exitCode;
 }
 
 }  // namespace focal::cli

@@ -30,6 +30,22 @@ struct ChunkRay {
     const std::uint8_t* mask = nullptr;
 };
 
+// A ChunkRay's grid part for an x-fastest int16 volume of nx x ny x nz voxels (the ray's origin,
+// direction, lattice and mask left as they are by default).
+inline ChunkRay chunkGrid(const std::int16_t* data, int nx, int ny, int nz) {
+    ChunkRay r;
+    r.data = data;
+    r.nx = nx;
+    r.ny = ny;
+    r.nz = nz;
+    r.sy = nx;
+    r.sz = static_cast<std::ptrdiff_t>(nx) * ny;
+    r.hx = static_cast<float>(nx - 1);
+    r.hy = static_cast<float>(ny - 1);
+    r.hz = static_cast<float>(nz - 1);
+    return r;
+}
+
 // For i < count (1 ... kChunkCells): mid_i = (double(k0 + i) + 0.5 + j) * h,
 // p_i = float(o + mid_i * d) (double arithmetic, one rounding) and, for cells that pass the mask
 // (all when there is none), value_i = f(p_i), bit for bit as RayKernel::at and VoxelSampler.

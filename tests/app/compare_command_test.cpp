@@ -36,18 +36,6 @@ double field(const std::string& json, const std::string& key) {
     return std::stod(rest);
 }
 
-int runCli(const std::vector<std::string>& args) {
-    CLI::App app;
-    int exitCode = -1;
-    addCompareCommand(app, exitCode);
-    std::vector<const char*> argv{"focal"};
-    for (const std::string& a : args) {
-        argv.push_back(a.c_str());
-    }
-    app.parse(static_cast<int>(argv.size()), argv.data());
-    return exitCode;
-}
-
 TEST(CompareCommand, WritesImagesDifferenceAndMetrics) {
     test::TempDir dir;
     const auto preset = dir / "a.json";
@@ -55,8 +43,8 @@ TEST(CompareCommand, WritesImagesDifferenceAndMetrics) {
         "camera": {"placement": "fit"}, "sampling": {"step_mm": 2.0, "jitter": false},
         "context": {"mode": "dvr", "tf": "ct-bone"}, "focal": {"enabled": false}})";
     const auto same = dir / "same";
-    ASSERT_EQ(runCli({"compare", preset.string(), preset.string(), "--volume", "phantom:32x32x8",
-                      "--out", same.string(), "--repeat", "1"}),
+    ASSERT_EQ(runHeadless({"compare", preset.string(), preset.string(), "--volume",
+                           "phantom:32x32x8", "--out", same.string(), "--repeat", "1"}),
               0);
     for (const char* f : {"a.png", "b.png", "a.pfm", "b.pfm", "diff.pfm", "diff.png",
                           "side_by_side.png", "metrics.json"}) {
@@ -75,9 +63,9 @@ TEST(CompareCommand, WritesImagesDifferenceAndMetrics) {
     EXPECT_EQ(a.width(), 24);
 
     const auto diff = dir / "diff";
-    ASSERT_EQ(runCli({"compare", preset.string(), preset.string(), "--volume", "phantom:32x32x8",
-                      "--out", diff.string(), "--repeat", "1", "--set-b", "sampling.step_mm=8",
-                      "--size", "16x16"}),
+    ASSERT_EQ(runHeadless({"compare", preset.string(), preset.string(), "--volume",
+                           "phantom:32x32x8", "--out", diff.string(), "--repeat", "1", "--set-b",
+                           "sampling.step_mm=8", "--size", "16x16"}),
               0);
     const std::string d = slurp(diff / "metrics.json");
     EXPECT_GT(field(d, "rmse"), 0.0) << d;

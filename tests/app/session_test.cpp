@@ -176,22 +176,15 @@ TEST(Session, ListPresetFilesSortsJsonOnly) {
     EXPECT_TRUE(listPresetFiles(dir / "missing").empty());
 }
 
-// `focal NAME ARGS` in-process (the subcommand `add` installs, as the binary runs it); its stderr
-// in `err`, its stdout dropped.
-template <typename Add>
-int runSubcommand(Add add, const char* name, const std::vector<std::string>& args,
-                  std::string& err) {
-    CLI::App app;
-    int exitCode = -1;
-    add(app, exitCode);
-    std::vector<const char*> argv{"focal", name};
-    for (const std::string& a : args) {
-        argv.push_back(a.c_str());
-    }
+// `focal NAME ARGS` in-process (as the binary runs it); its stderr in `err`, its stdout dropped.
+int runSubcommand(const char* name, const std::vector<std::string>& args, std::string& err) {
+    std::vector<std::string> all{name};
+    all.insert(all.end(), args.begin(), args.end());
     testing::internal::CaptureStdout();
     testing::internal::CaptureStderr();
+    int exitCode = -1;
     try {
-        app.parse(int(argv.size()), argv.data());
+        exitCode = cli::runHeadless(all);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "%s\n", e.what());
         exitCode = -2;
@@ -202,7 +195,7 @@ int runSubcommand(Add add, const char* name, const std::vector<std::string>& arg
 }
 
 int runRender(const std::vector<std::string>& args, std::string& err) {
-    return runSubcommand(cli::addRenderCommand, "render", args, err);
+    return runSubcommand("render", args, err);
 }
 
 TEST(Session, RenderingASidecarOnAnotherVolumeWarnsWithBothHashes) {
@@ -419,7 +412,7 @@ TEST(SessionLabels, ALabelFileIsRecordedByItsHashOnlyAndGivenWithLabels) {
 
 // `focal compare A B ARGS` in-process; its stderr in `err` (its stdout, the metrics, dropped).
 int runCompare(const std::vector<std::string>& args, std::string& err) {
-    return runSubcommand(cli::addCompareCommand, "compare", args, err);
+    return runSubcommand("compare", args, err);
 }
 
 TEST(SessionLabels, FocalCompareRendersEachSessionWithItsRecordedLabels) {

@@ -13,3 +13,5 @@ target_link_libraries(focal_bench_render PRIVATE focal_io focal_renderer benchma
 target_compile_definitions(focal_bench_render PRIVATE FOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_executable(focal_bench_focal bench_focal.cpp)
 target_link_libraries(focal_bench_focal PRIVATE focal_io focal_renderer benchmark::benchmark_main focal_warnings)
+add_executable(focal_bench_sampler sampler_bench.cpp)
+target_link_libraries(focal_bench_sampler PRIVATE focal_renderer benchmark::benchmark_main focal_warnings)

@@ -1,6 +1,7 @@
 // Focal benchmark (issue 5 Performance, METHOD §7), liver CT 512^2 (else the phantom, loudly):
 // context-off spheres of 40/100/250 px; 50 scripted 5-px incremental moves of a 100-px sphere
-// and a full frame, boundary context at its default (auto) step. Anchor camera, LUTs baked once.
+// (also split by where the rays are) and a full frame, boundary context at its default (auto)
+// step. Anchor camera, LUTs baked once.
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
 
@@ -17,6 +18,7 @@
 #include "renderer/brick_grid.h"
 #include "renderer/cpu_renderer.h"
 #include "renderer/feature_volumes.h"
+#include "renderer/focal_footprint.h"
 #include "renderer/synthetic/phantom.h"
 
 namespace {
@@ -150,6 +152,21 @@ void bmContextOff(benchmark::State& state) {
     state.SetLabel(s.volumeName);
 }
 
+// The scripted moves' sphere offsets: 5 px at the target's depth, right, down, left, up, right,
+// 10 each, in the screen plane (offsets[0] = 0, the starting place).
+std::vector<dvec3> moveOffsets(const Setup& s) {
+    const CameraFrame cf = cameraFrame(s.camera, kSize, kSize);
+    const double stepMm = 5.0 * s.mmPerPixelAtCentre;
+    const dvec3 dirs[] = {cf.right, -cf.upOrtho, -cf.right, cf.upOrtho, cf.right};
+    std::vector<dvec3> offsets(1, dvec3(0.0));
+    for (const dvec3& d : dirs) {
+        for (int i = 0; i < 10; ++i) {
+            offsets.push_back(offsets.back() + stepMm * d);
+        }
+    }
+    return offsets;
+}
+
 // 50 scripted 5-px moves of a 100-px sphere over boundary context: each iteration recasts the
 // old and the new footprint into the previous full-quality image (an incremental frame). Arg 1:
 // with the workbench's ContextBlockCache (the context blocks no focal interval cuts, and the focal
@@ -169,16 +186,7 @@ void bmIncrementalMove(benchmark::State& state) {
     if (state.range(1) != 0) {
         settings.context.mode = ContextMode::Dmip;
     }
-    const CameraFrame cf = cameraFrame(s.camera, kSize, kSize);
-    const double stepMm = 5.0 * s.mmPerPixelAtCentre;
-    // Right, down, left, up, right: 10 moves each, in the screen plane.
-    const dvec3 dirs[] = {cf.right, -cf.upOrtho, -cf.right, cf.upOrtho, cf.right};
-    std::vector<dvec3> offsets(1, dvec3(0.0));
-    for (const dvec3& d : dirs) {
-        for (int i = 0; i < 10; ++i) {
-            offsets.push_back(offsets.back() + stepMm * d);
-        }
-    }
+    const std::vector<dvec3> offsets = moveOffsets(s);
     CpuRenderer r;
     Image img(kSize, kSize);
     FrameStats st;
@@ -241,6 +249,68 @@ void bmFullFrame(benchmark::State& state) {
     state.SetLabel(s.volumeName);
 }
 
+// Where a move's work is: the same 50 moves as bmIncrementalMove (with the cache), each recast
+// split into the rays that meet both the old and the new sphere, the new one only, or the old one
+// only (three masked renders, which together recast what recastFocal does: the cache is per
+// pixel). Per move: ms, rays, M cells and merged pieces of each group.
+void bmMoveWhere(benchmark::State& state) {
+    const Setup& s = setup();
+    ContextBlockCache cache;
+    auto inputs = [&](const FocalShape* shape) {
+        RenderInputs in = s.inputs(shape);
+        in.contextCache = &cache;
+        return in;
+    };
+    const RenderSettings settings = workbenchDefaults();
+    const std::vector<dvec3> offsets = moveOffsets(s);
+    CpuRenderer r;
+    Image img(kSize, kSize);
+    FrameStats st;
+    FocalShape previous = s.sphere(100.0, offsets[0]);
+    r.render(inputs(&previous), settings, img, st);
+    constexpr int kGroups = 3;  // both footprints, the new one only, the old one only
+    double ms[kGroups] = {}, cells[kGroups] = {}, rays[kGroups] = {}, pieces[kGroups] = {};
+    std::size_t k = 1;
+    for (auto _ : state) {
+        const FocalShape next = s.sphere(100.0, offsets[k % offsets.size()]);
+        ++k;
+        const PixelMask before = focalFootprint(&previous, s.camera, kSize, kSize);
+        const PixelMask after = focalFootprint(&next, s.camera, kSize, kSize);
+        const PixelMask both = PixelMask::unite(before, after);
+        std::vector<PixelMask> group(kGroups, PixelMask(both.domain()));
+        for (int y = both.domain().y0; y < both.domain().y1; ++y) {
+            for (int x = both.domain().x0; x < both.domain().x1; ++x) {
+                const bool b = before.test(x, y);
+                const bool a = after.test(x, y);
+                if (a || b) {
+                    group[a && b ? 0 : (a ? 1 : 2)].set(x, y);
+                }
+            }
+        }
+        double moveMs = 0.0;
+        for (int g = 0; g < kGroups; ++g) {
+            r.render(inputs(&next), settings, group[static_cast<std::size_t>(g)], img, st);
+            ms[g] += st.frameMs;
+            moveMs += st.frameMs;
+            cells[g] += static_cast<double>(st.counters.cellsSampled);
+            rays[g] += static_cast<double>(st.counters.raysCast);
+            pieces[g] += static_cast<double>(st.counters.cutPiecesCached);
+        }
+        state.SetIterationTime(moveMs * 1e-3);
+        previous = next;
+    }
+    const double n = static_cast<double>(state.iterations());
+    const char* names[kGroups] = {"both", "new_only", "old_only"};
+    for (int g = 0; g < kGroups; ++g) {
+        const std::string name = names[g];
+        state.counters[name + "_ms"] = ms[g] / n;
+        state.counters[name + "_rays"] = rays[g] / n;
+        state.counters[name + "_Mcells"] = cells[g] / n * 1e-6;
+        state.counters[name + "_pieces_cached"] = pieces[g] / n;
+    }
+    state.SetLabel(s.volumeName);
+}
+
 BENCHMARK(bmContextOff)
     ->Name("focal/context_off_sphere_px")
     ->Arg(40)
@@ -278,5 +348,11 @@ BENCHMARK(bmFullFrame)
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond)
     ->Iterations(5);
+
+BENCHMARK(bmMoveWhere)
+    ->Name("focal/boundary_move_where_the_rays_are")
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(50);
 
 }  // namespace

@@ -12,6 +12,12 @@ focal_add_gtest(io_tests unit 300
     preset_io_test.cpp
     LIBS focal_io ${ITK_LIBRARIES})
 target_include_directories(io_tests SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})
+if(FOCAL_SANITIZE)
+    # The test-side ITK writers are ITK's code, not ours: instrumenting their template instances
+    # took 48 s of the sanitizer build's compile time on 2 cores (16 s without). io's readers,
+    # which parse what they write, stay instrumented.
+    set_source_files_properties(itk_test_writers.cpp PROPERTIES COMPILE_OPTIONS "-fno-sanitize=all")
+endif()
 
 # `focal info` / `focal convert` end to end: the dims line format, and a failure that is a message
 # and exit code 2, not a signal (ctest reports a signal as "Exception", never as a regex pass).
@@ -32,6 +38,8 @@ if(TARGET focal)
 endif()
 
 # Reference decode with plain ITK for the load benchmark (docs/bench/load_liver.txt); not a test.
-add_executable(itk_reference_load itk_reference_load.cpp)
-target_include_directories(itk_reference_load SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})
-target_link_libraries(itk_reference_load PRIVATE ${ITK_LIBRARIES} focal_warnings)
+if(FOCAL_BUILD_BENCH)
+    add_executable(itk_reference_load itk_reference_load.cpp)
+    target_include_directories(itk_reference_load SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})
+    target_link_libraries(itk_reference_load PRIVATE ${ITK_LIBRARIES} focal_warnings)
+endif()

@@ -43,16 +43,7 @@ ChunkRay randomRay(const Volume& v, std::mt19937& rng) {
     std::uniform_real_distribution<float> u(-0.3f, 1.3f);  // starts outside too: clamping
     std::normal_distribution<float> g(0.0f, 1.0f);
     const ivec3 n = v.dims();
-    ChunkRay r;
-    r.data = v.int16Voxels().data();
-    r.nx = n.x;
-    r.ny = n.y;
-    r.nz = n.z;
-    r.sy = n.x;
-    r.sz = static_cast<std::ptrdiff_t>(n.x) * n.y;
-    r.hx = static_cast<float>(n.x - 1);
-    r.hy = static_cast<float>(n.y - 1);
-    r.hz = static_cast<float>(n.z - 1);
+    ChunkRay r = kernel::chunkGrid(v.int16Voxels().data(), n.x, n.y, n.z);
     r.ox = u(rng) * static_cast<float>(n.x);
     r.oy = u(rng) * static_cast<float>(n.y);
     r.oz = u(rng) * static_cast<float>(n.z);

@@ -175,13 +175,18 @@ TEST(Precision, FloatMatchesDoubleForTheLiverPresetsOnThePhantom) {
 
 #else  // FOCAL_PRECISION_DATA
 
+#ifndef FOCAL_PRECISION_DEFAULT_SIZE
+#define FOCAL_PRECISION_DEFAULT_SIZE 256  // the sanitizer build's is 128 (tests/CMakeLists.txt)
+#endif
+
 // The liver CT (3D-IRCADb 1.17) with the liver presets and the paper-figure presets.
-// FOCAL_PRECISION_SIZE (default 256) sets the image size.
+// FOCAL_PRECISION_SIZE sets the image size (default FOCAL_PRECISION_DEFAULT_SIZE).
 TEST(PrecisionData, FloatMatchesDoubleOnTheLiverCt) {
     FOCAL_REQUIRE_DATA(data);
     const VolumePtr volume = io::loadVolume((data / "liver_ct_3dircadb1_17").string());
     const char* sizeEnv = std::getenv("FOCAL_PRECISION_SIZE");
-    const int size = sizeEnv != nullptr ? std::max(16, std::atoi(sizeEnv)) : 256;
+    const int size =
+        sizeEnv != nullptr ? std::max(16, std::atoi(sizeEnv)) : FOCAL_PRECISION_DEFAULT_SIZE;
     std::vector<std::string> names = {"liver-boundary", "liver-iso", "liver-dmip", "liver-dvr"};
     names.insert(names.end(), paperFigures().begin(), paperFigures().end());
     if (const char* only = std::getenv("FOCAL_PRECISION_ONLY")) {

@@ -5,7 +5,10 @@
 // ray.
 #include <benchmark/benchmark.h>
 
+#include <cmath>
 #include <cstdint>
+#include <random>
+#include <utility>
 #include <vector>
 
 #include "renderer/feature_volumes.h"
@@ -56,12 +59,39 @@ ChunkRay ray(const Scene& s, bool withMask) {
     return r;
 }
 
-// Arg 0: cells per call; arg 1: 1 = boundary (mask, silhouette), 0 = dvr. Calls walk the ray.
+// 1 024 seeded rays from points inside the phantom in random directions, each with a cell to
+// start at: calls that land anywhere, as a recast's do (caches and branch history cold).
+std::vector<std::pair<ChunkRay, std::int64_t>> scattered(const Scene& s, bool withMask) {
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    std::normal_distribution<double> g(0.0, 1.0);
+    const ivec3 n = s.volume->dims();
+    std::vector<std::pair<ChunkRay, std::int64_t>> out;
+    for (int i = 0; i < 1024; ++i) {
+        ChunkRay r = ray(s, withMask);
+        r.ox = u(rng) * n.x;
+        r.oy = u(rng) * n.y;
+        r.oz = u(rng) * n.z;
+        const double dx = g(rng), dy = g(rng), dz = g(rng);
+        const double len = std::sqrt(dx * dx + dy * dy + dz * dz) + 1e-9;
+        r.dx = dx / len;
+        r.dy = dy / len;
+        r.dz = dz / len;
+        out.emplace_back(r, static_cast<std::int64_t>(u(rng) * 40.0));
+    }
+    return out;
+}
+
+// Arg 0: cells per call; arg 1: 1 = boundary (mask, silhouette), 0 = dvr; arg 2: 0 = the calls
+// walk one ray, 1 = each call on another of the scattered rays.
 void bmSampleRun(benchmark::State& state) {
     const Scene& s = scene();
     const int cells = static_cast<int>(state.range(0));
     const bool boundary = state.range(1) != 0;
     const ChunkRay r = ray(s, boundary);
+    const std::vector<std::pair<ChunkRay, std::int64_t>> others =
+        state.range(2) != 0 ? scattered(s, boundary)
+                            : std::vector<std::pair<ChunkRay, std::int64_t>>{};
     ChunkClassify c;
     c.lut = s.lut.tables();
     c.cellOverHRef = static_cast<float>(r.stepMm);
@@ -84,11 +114,17 @@ void bmSampleRun(benchmark::State& state) {
     std::int64_t k = 0;
     std::int64_t candidates = 0;
     const std::int64_t span = 900;  // cells along the ray inside the box
+    std::size_t next = 0;
     for (auto _ : state) {
-        sampleRun(r, k, cells, lo, hi, &c, out);
+        if (others.empty()) {
+            sampleRun(r, k, cells, lo, hi, &c, out);
+            k = (k + cells) % span;
+        } else {
+            const auto& [o, k0] = others[next++ & 1023u];
+            sampleRun(o, k0, cells, lo, hi, &c, out);
+        }
         benchmark::DoNotOptimize(out.count);
         candidates += out.count;
-        k = (k + cells) % span;
     }
     state.counters["candidates_per_call"] = benchmark::Counter(
         static_cast<double>(candidates) / static_cast<double>(state.iterations()));
@@ -96,7 +132,7 @@ void bmSampleRun(benchmark::State& state) {
 }
 BENCHMARK(bmSampleRun)
     ->Name("sampler/run_cells_boundary")
-    ->ArgsProduct({{8, 16, 17, 32, 64}, {0, 1}});
+    ->ArgsProduct({{8, 16, 17, 32, 64}, {0, 1}, {0, 1}});
 
 #if defined(__x86_64__)
 // One gather instruction over a 256 KiB table (L2-resident): the unit the sampler's cost is

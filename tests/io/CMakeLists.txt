@@ -14,7 +14,7 @@ focal_add_gtest(io_tests unit 300
 target_include_directories(io_tests SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})
 if(FOCAL_SANITIZE)
     # The test-side ITK writers are ITK's code, not ours: instrumenting their template instances
-    # took 48 s of the sanitizer build's compile time on 2 cores (16 s without). io's readers,
+    # took 48 s of the sanitizer build's compile time on 2 cores (12 s without). io's readers,
     # which parse what they write, stay instrumented.
     set_source_files_properties(itk_test_writers.cpp PROPERTIES COMPILE_OPTIONS "-fno-sanitize=all")
 endif()

@@ -180,6 +180,55 @@ std::pair<bool, bool> alphaSigns(const TransferFunction& tf, const std::vector<d
     return {anyZero, anyPositive};
 }
 
+// The pieces of a TF of control points alone (sanitised: sorted, finite, clamped), when there
+// are at most TfSegments::kMax - 1 points of magnitude <= 1e6 (so no float difference overflows).
+bool piecesOf(const TransferFunction& tf, TfSegments& out) {
+    const std::vector<TfPoint>& pts = tf.points;
+    constexpr int kMax = TfSegments::kMax;
+    if (!tf.objects.empty() || pts.size() > static_cast<std::size_t>(kMax - 1)) {
+        return false;
+    }
+    for (const TfPoint& p : pts) {
+        if (!(std::fabs(p.valueHu) <= 1e6f)) {
+            return false;
+        }
+    }
+    const int n = static_cast<int>(pts.size());
+    out = TfSegments{};
+    out.breaks = n;
+    auto rgba = [](const TfPoint& p) { return vec4(p.colour, p.alpha); };
+    for (int s = 0; s < kMax; ++s) {
+        out.x[s] = s < n ? pts[static_cast<std::size_t>(s)].valueHu
+                         : std::numeric_limits<float>::infinity();
+        const bool inner = s > 0 && s < n;
+        out.left[s] = inner ? pts[static_cast<std::size_t>(s - 1)].valueHu : 0.0f;
+        out.width[s] = 0.0f;
+        vec4 base(0.0f);
+        vec4 slope(0.0f);
+        if (inner) {
+            const TfPoint& a = pts[static_cast<std::size_t>(s - 1)];
+            const TfPoint& b = pts[static_cast<std::size_t>(s)];
+            out.width[s] = b.valueHu - a.valueHu;
+            base = rgba(a);
+            const double w = static_cast<double>(b.valueHu) - static_cast<double>(a.valueHu);
+            if (w > 0.0) {
+                for (int ch = 0; ch < 4; ++ch) {
+                    const double rise = static_cast<double>(rgba(b)[ch]) - base[ch];
+                    slope[ch] = static_cast<float>(rise / w);
+                }
+            }
+        } else if (n > 0) {
+            // the constant ends; pieces past the last (never selected) repeat it
+            base = rgba(pts[s == 0 ? 0 : static_cast<std::size_t>(n - 1)]);
+        }
+        for (int ch = 0; ch < 4; ++ch) {
+            out.base[ch][s] = base[ch];
+            out.slope[ch][s] = slope[ch];
+        }
+    }
+    return true;
+}
+
 std::string fmt(double x) {
     std::ostringstream s;
     s << x;
@@ -404,7 +453,8 @@ std::vector<std::string> TransferFunction::validate() const {
 
 TfLut::TfLut() : m_entries(2, vec4(0.0f)), m_state(1, CellState::AllZero), m_state32(1, 0) {}
 
-TfLut::TfLut(const TransferFunction& tf, int cells) : m_tf(sanitised(tf)) {
+TfLut::TfLut(const TransferFunction& tf, int cells, bool pieces) : m_tf(sanitised(tf)) {
+    m_hasSegments = pieces && piecesOf(m_tf, m_segments);
     const int n = std::max(cells, 4);
     const std::vector<double> bps = breakpoints(m_tf);
     double minB = 0.0;

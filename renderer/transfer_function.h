@@ -108,8 +108,49 @@ inline T correctOpacity(T alphaPerHRef, T cellOverHRef) {
     return -std::expm1(cellOverHRef * std::log1p(-a));
 }
 
-// The baked TF for the per-sample path: cells of equal width over [lo, hi] (the span of every
-// control point and object edge), each marked AllZero, Positive or Mixed from the exact TF on
+// A TF of control points alone as its linear pieces, evaluated in float without a table: piece
+// s = #{j : value >= x_j} (baseEval's side at a breakpoint), (r, g, b, a) = max(0, base_s +
+// clamp(value - left_s, 0, width_s) * slope_s), the outer pieces constant (width 0). At a piece's
+// left end the result is base_s exactly, so it is zero wherever the TF's alpha is zero (a piece
+// whose ends are both zero has slope 0). Sixteen pieces fit one AVX-512 register per table, so
+// the SIMD sampler looks them up by permutes instead of gathers (docs/RENDERING.md, eighth round).
+struct TfSegments {
+    static constexpr int kMax = 16;
+    int breaks = 0;     // control points; pieces = breaks + 1
+    float x[kMax];      // x[j] for j < breaks, +inf after
+    float left[kMax];   // piece s starts at x[s - 1] (0 for the first, constant piece)
+    float width[kMax];  // x[s] - x[s - 1]; 0 for the outer pieces
+    float base[4][kMax];
+    float slope[4][kMax];
+
+    int pieceOf(float value) const {
+        int s = 0;
+        for (int j = 0; j < breaks; ++j) {
+            s += value >= x[j] ? 1 : 0;
+        }
+        return s;
+    }
+    // One channel of piece s at value (not NaN), in the SIMD code's order of operations.
+    float channel(int ch, int s, float value) const {
+        float d = value - left[s];
+        d = d > 0.0f ? d : 0.0f;
+        d = d < width[s] ? d : width[s];
+        const float y = base[ch][s] + d * slope[ch][s];
+        return y > 0.0f ? y : 0.0f;
+    }
+    vec4 lookup(float value) const {
+        if (std::isnan(value)) {
+            return vec4(0.0f);
+        }
+        const int s = pieceOf(value);
+        return vec4(channel(0, s, value), channel(1, s, value), channel(2, s, value),
+                    channel(3, s, value));
+    }
+};
+
+// The baked TF for the per-sample path. A TF of at most 15 control points and no objects is
+// looked up in its pieces (TfSegments). Otherwise: cells of equal width over [lo, hi] (the span of
+// every control point and object edge), each marked AllZero, Positive or Mixed from the exact TF on
 // the cell widened by a quarter cell on each side (so float rounding of the cell index cannot
 // pick a wrong state). AllZero -> exactly transparent; Positive -> linear interpolation of the
 // two entries; Mixed (a zero/non-zero border or a TF breakpoint inside) -> the exact evaluation.
@@ -121,10 +162,14 @@ public:
     enum class CellState : std::uint8_t { AllZero, Positive, Mixed };
 
     TfLut();  // transparent everywhere
-    explicit TfLut(const TransferFunction& tf, int cells = kDefaultCells);
+    // pieces = false: the cells even when the TF has pieces (tests of the cells use it).
+    explicit TfLut(const TransferFunction& tf, int cells = kDefaultCells, bool pieces = true);
 
     // (colour non-premultiplied, alpha per h_ref) at a value; no allocation, no virtual call.
     vec4 lookup(float value) const {
+        if (m_hasSegments) {
+            return m_segments.lookup(value);
+        }
         const float t = (value - m_lo) * m_invStep;
         if (!(t > 0.0f)) {
             return t <= 0.0f ? m_entries.front() : vec4(0.0f);  // NaN: transparent
@@ -164,17 +209,26 @@ public:
     float hRefMm() const { return m_tf.hRefMm; }
     bool hasLabelObjects() const { return !m_labelHas.empty(); }
     // The tables of lookup(value) for code that repeats it lane by lane (simd/chunk_sampler):
-    // entries are 4 floats each (cells + 1 of them), state one int32 per cell.
+    // the pieces when the TF has them, else entries of 4 floats each (cells + 1 of them) and
+    // state one int32 per cell.
     struct Tables {
         const float* entries = nullptr;
         const std::int32_t* state = nullptr;
         float lo = 0.0f;
         float invStep = 1.0f;
         float cellsF = 1.0f;
+        const TfSegments* segments = nullptr;  // null: the cells
     };
     Tables tables() const {
-        return {&m_entries.front().x, m_state32.data(), m_lo, m_invStep, m_cellsF};
+        return {&m_entries.front().x,
+                m_state32.data(),
+                m_lo,
+                m_invStep,
+                m_cellsF,
+                m_hasSegments ? &m_segments : nullptr};
     }
+    // The pieces lookup() uses, when it uses them.
+    const TfSegments* segments() const { return m_hasSegments ? &m_segments : nullptr; }
     float lo() const { return m_lo; }
     float hi() const { return m_hi; }
     int cells() const { return static_cast<int>(m_state.size()); }
@@ -192,6 +246,8 @@ private:
     std::vector<std::uint8_t> m_labelHas;  // per label id: 1 when a label object decides it
     std::vector<vec4> m_labelRgba;
     std::vector<ValueRange> m_positive;
+    bool m_hasSegments = false;
+    TfSegments m_segments;
 };
 
 // CT presets (values in HU, alpha per mm).

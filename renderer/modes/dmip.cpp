@@ -49,29 +49,61 @@ void integrateDmip(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, const S
     if (cells.range.empty()) {
         return;
     }
+    auto visit = [&](std::int64_t k0, std::int64_t k1) {
+        if (useMagnitude) {
+            visitCells(ray, cells, k0, k1, counters, cell);
+        } else {
+            visitRunChunked(fk.field, ray, cells, k0, k1, static_cast<float>(lo),
+                            std::numeric_limits<float>::infinity(), feat.maskData(), counters,
+                            chunkCell, cell);
+        }
+    };
     // The maximum (best, bestT) of the cells kFrom..kTo, strictly greater than the best so far.
+    // Consecutive bricks that are not skipped are scanned as one run of up to kPendingCells
+    // cells (one sampler call per brick cost dmip a third of its frame: brick size 32 against 8
+    // was 35 % faster on the liver, measured). A brick is then tested against the maximum
+    // before the pending cells: a lower one, so it is skipped less often but never wrongly, and
+    // the cells are still scanned in order, so the maximum and its cell are the same.
+    constexpr std::int64_t kPendingCells = 64;
     auto scan = [&](std::int64_t kFrom, std::int64_t kTo) {
+        std::int64_t pendingFrom = 0;
+        std::int64_t pendingTo = -1;
+        auto flush = [&] {
+            if (pendingTo >= pendingFrom) {
+                visit(pendingFrom, pendingTo);
+            }
+            pendingTo = pendingFrom - 1;
+        };
         walkRuns(
             ray, cells, kFrom, kTo, fk.bricks, counters,
-            [&](const SegmentCells& cs, std::int64_t k0, std::int64_t k1) {
-                if (useMagnitude) {
-                    return visitCells(ray, cs, k0, k1, counters, cell);
+            [&](const SegmentCells&, std::int64_t k0, std::int64_t k1) {
+                if (pendingTo >= pendingFrom && k0 == pendingTo + 1 &&
+                    k1 - pendingFrom < kPendingCells) {
+                    pendingTo = k1;
+                } else {
+                    flush();
+                    pendingFrom = k0;
+                    pendingTo = k1;
                 }
-                return visitRunChunked(fk.field, ray, cs, k0, k1, static_cast<float>(lo),
-                                       std::numeric_limits<float>::infinity(), feat.maskData(),
-                                       counters, chunkCell, cell);
+                return true;
             },
             [&](int id, std::int64_t, std::int64_t) {
                 // Exact: a brick without mask voxels, or whose largest possible value cannot beat
                 // the running maximum (w <= w(max) and the depth factor is <= 1), changes nothing.
                 const BrickInfo& b = fk.bricks->brick(id);
                 if (!b.anyMask) {
+                    flush();
                     return true;
                 }
                 const T hi =
                     useMagnitude ? static_cast<T>(b.maxMagnitude) : static_cast<T>(b.maxValue);
-                return b.minValue <= b.maxValue && weight(hi) <= best;
+                const bool skip = b.minValue <= b.maxValue && weight(hi) <= best;
+                if (skip) {
+                    flush();
+                }
+                return skip;
             });
+        flush();
     };
     if constexpr (std::is_same_v<T, float>) {
         if (blocks.values != nullptr && blocks.read) {

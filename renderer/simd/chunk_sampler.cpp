@@ -87,7 +87,14 @@ void classifyScalar(const ChunkRay& ray, const ChunkClassify& c, int i, Samples&
     const float v = out.value[i];
     const float t = (v - lut.lo) * lut.invStep;
     float rgba[4] = {0.0f, 0.0f, 0.0f, 0.0f};
-    if (!(t > 0.0f)) {
+    if (lut.segments != nullptr) {
+        if (!std::isnan(v)) {
+            const int s = lut.segments->pieceOf(v);
+            for (int ch = 0; ch < 4; ++ch) {
+                rgba[ch] = lut.segments->channel(ch, s, v);
+            }
+        }
+    } else if (!(t > 0.0f)) {
         if (t <= 0.0f) {
             for (int ch = 0; ch < 4; ++ch) {
                 rgba[ch] = lut.entries[ch];
@@ -500,14 +507,9 @@ __attribute__((target("avx512f"))) inline __m512 silhouetteLanes(const ChunkClas
     return _mm512_mask_blend_ps(ok, _mm512_set1_ps(c.kn), s);
 }
 
-// Classifies lanes into out's arrays from index `at` on; returns the Mixed lanes.
-template <typename Samples>
-__attribute__((target("avx512f"))) __mmask16 classifyLanes(const ChunkClassify& c, __m512 v,
-                                                           __mmask16 lanes, const AxisLanes& ax,
-                                                           const AxisLanes& ay, const AxisLanes& az,
-                                                           __m512i base, __m512i dy, __m512i dz,
-                                                           Samples& out, int at) {
-    const TfLut::Tables& lut = c.lut;
+// The cells' lookup (TfLut::lookup without pieces) on the lanes; returns the Mixed lanes.
+__attribute__((target("avx512f"))) inline __mmask16 cellsLanes(const TfLut::Tables& lut, __m512 v,
+                                                               __mmask16 lanes, __m512 rgba[4]) {
     const __m512 zero = _mm512_setzero_ps();
     const __m512 t =
         _mm512_mul_ps(_mm512_sub_ps(v, _mm512_set1_ps(lut.lo)), _mm512_set1_ps(lut.invStep));
@@ -546,13 +548,56 @@ __attribute__((target("avx512f"))) __mmask16 classifyLanes(const ChunkClassify& 
         }
     }
     const auto lastEntry = static_cast<std::size_t>(lut.cellsF) * 4;
-    __m512 rgba[4];
     for (int ch = 0; ch < 4; ++ch) {
         __m512 x = _mm512_maskz_mov_ps(positive, lerpLanes(pair[0][ch], pair[1][ch], f));
         x = _mm512_mask_mov_ps(x, low, _mm512_set1_ps(lut.entries[ch]));
         x = _mm512_mask_mov_ps(
             x, high, _mm512_set1_ps(lut.entries[lastEntry + static_cast<std::size_t>(ch)]));
         rgba[ch] = x;
+    }
+    return mixed;
+}
+
+// TfSegments::lookup on the lanes: the piece by compares, its tables by permutes (no gathers).
+__attribute__((target("avx512f"))) inline void piecesLanes(const TfSegments& sg, __m512 v,
+                                                           __mmask16 lanes, __m512 rgba[4]) {
+    __m512i piece = _mm512_setzero_si512();
+    const __m512i one = _mm512_set1_epi32(1);
+    for (int j = 0; j < sg.breaks; ++j) {
+        const __mmask16 ge = _mm512_cmp_ps_mask(v, _mm512_set1_ps(sg.x[j]), _CMP_GE_OQ);
+        piece = _mm512_mask_add_epi32(piece, ge, piece, one);
+    }
+    const __m512 zero = _mm512_setzero_ps();
+    const __m512 width = _mm512_permutexvar_ps(piece, _mm512_loadu_ps(sg.width));
+    __m512 d = _mm512_sub_ps(v, _mm512_permutexvar_ps(piece, _mm512_loadu_ps(sg.left)));
+    d = _mm512_maskz_mov_ps(_mm512_cmp_ps_mask(d, zero, _CMP_GT_OQ), d);
+    d = _mm512_mask_blend_ps(_mm512_cmp_ps_mask(d, width, _CMP_LT_OQ), width, d);
+    // NaN values are transparent, as TfSegments::lookup.
+    const __mmask16 valid = _mm512_mask_cmp_ps_mask(lanes, v, v, _CMP_ORD_Q);
+    for (int ch = 0; ch < 4; ++ch) {
+        const __m512 y = _mm512_add_ps(
+            _mm512_permutexvar_ps(piece, _mm512_loadu_ps(sg.base[ch])),
+            _mm512_mul_ps(d, _mm512_permutexvar_ps(piece, _mm512_loadu_ps(sg.slope[ch]))));
+        rgba[ch] = _mm512_maskz_mov_ps(
+            static_cast<__mmask16>(valid & _mm512_cmp_ps_mask(y, zero, _CMP_GT_OQ)), y);
+    }
+}
+
+// Classifies lanes into out's arrays from index `at` on; returns the Mixed lanes.
+template <typename Samples>
+__attribute__((target("avx512f"))) __mmask16 classifyLanes(const ChunkClassify& c, __m512 v,
+                                                           __mmask16 lanes, const AxisLanes& ax,
+                                                           const AxisLanes& ay, const AxisLanes& az,
+                                                           __m512i base, __m512i dy, __m512i dz,
+                                                           Samples& out, int at) {
+    const TfLut::Tables& lut = c.lut;
+    const __m512 zero = _mm512_setzero_ps();
+    __m512 rgba[4];
+    __mmask16 mixed = 0;
+    if (lut.segments != nullptr) {
+        piecesLanes(*lut.segments, v, lanes, rgba);
+    } else {
+        mixed = cellsLanes(lut, v, lanes, rgba);
     }
     _mm512_storeu_ps(out.red + at, rgba[0]);
     _mm512_storeu_ps(out.green + at, rgba[1]);

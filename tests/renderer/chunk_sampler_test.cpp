@@ -152,7 +152,13 @@ TEST(ChunkSampler, SimdEqualsScalarForValuesClassificationAndMask) {
     o.colour = vec3(1.0f, 0.0f, 0.0f);
     o.opacity = 0.9f;
     tf.objects.push_back(o);
-    const TfLut lut(tf);
+    const TfLut cellsLut(tf);
+    // The same points without the object: looked up in pieces (by permutes in the lanes).
+    TransferFunction plain = tf;
+    plain.objects.clear();
+    const TfLut piecesLut(plain);
+    ASSERT_EQ(cellsLut.segments(), nullptr);
+    ASSERT_NE(piecesLut.segments(), nullptr);
     std::mt19937 rng(11);
     for (int trial = 0; trial < 400; ++trial) {
         ChunkRay ray = randomRay(*s.volume, rng);
@@ -160,7 +166,7 @@ TEST(ChunkSampler, SimdEqualsScalarForValuesClassificationAndMask) {
             ray.mask = s.features->maskData();
         }
         ChunkClassify c;
-        c.lut = lut.tables();
+        c.lut = ((trial / 2) % 2 == 0 ? cellsLut : piecesLut).tables();
         c.opacityFactor = std::uniform_real_distribution<float>(0.1f, 1.0f)(rng);
         c.cellOverHRef = std::uniform_real_distribution<float>(0.01f, 6.0f)(rng);
         if (trial % 3 != 0) {  // the boundary silhouette, Eq. 2, on two of three trials
@@ -223,7 +229,10 @@ void expectRunEqualsChunks(const ChunkRay& ray, std::int64_t k0, int count, floa
 
 TEST(ChunkSampler, PackedRunsEqualTheChunksCandidateByCandidate) {
     const Scene s = phantomScene(ivec3(40, 33, 21));
-    const TfLut lut(tfPresetAnchorVtk());
+    const TfLut piecesLut(tfPresetAnchorVtk());
+    const TfLut cellsLut(tfPresetAnchorVtk(), TfLut::kDefaultCells, false);
+    ASSERT_NE(piecesLut.segments(), nullptr);
+    ASSERT_EQ(cellsLut.segments(), nullptr);
     std::mt19937 rng(23);
     int candidates[2] = {0, 0};  // without, with the hard mask
     for (int trial = 0; trial < 400; ++trial) {
@@ -232,7 +241,7 @@ TEST(ChunkSampler, PackedRunsEqualTheChunksCandidateByCandidate) {
             ray.mask = s.features->maskData();
         }
         ChunkClassify c;
-        c.lut = lut.tables();
+        c.lut = ((trial / 2) % 2 == 0 ? piecesLut : cellsLut).tables();
         c.opacityFactor = 0.8f;
         c.cellOverHRef = std::uniform_real_distribution<float>(0.01f, 6.0f)(rng);
         if (trial % 3 != 0) {

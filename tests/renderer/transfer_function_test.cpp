@@ -187,30 +187,50 @@ TEST(TransferFunction, LabelObjects) {
     EXPECT_FALSE(lut.transparentOver(-1024.0f, -1000.0f));
 }
 
+// The largest |lookup - evaluate| over the probes: alpha everywhere, colour where alpha > 0.
+double worstError(const TransferFunction& tf, const TfLut& lut) {
+    double worst = 0.0;
+    for (float v : probes(tf)) {
+        const dvec4 e = tf.evaluate(static_cast<double>(v));
+        const vec4 l = lut.lookup(v);
+        worst = std::max(worst, std::abs(static_cast<double>(l.w) - e.w));
+        if (e.w > 0.0) {
+            for (int c = 0; c < 3; ++c) {
+                worst = std::max(worst, std::abs(static_cast<double>(l[c]) - e[c]));
+            }
+        }
+    }
+    return worst;
+}
+
 TEST(TransferFunction, LutIsExactlyZeroWhereTheTfIs) {
     for (const TransferFunction& tf :
          {tfPresetAnchorVtk(), tfPresetContrastVessels(), tfPresetBone(), tfPresetSoftTissue(),
           narrowBump(), withObjects()}) {
         for (int cells : {16, 100, 4096}) {
-            const TfLut lut(tf, cells);
-            std::size_t zeros = 0;
-            for (float v : probes(tf)) {
-                const double exact = tf.evaluate(static_cast<double>(v)).w;
-                const float got = lut.lookup(v).w;
-                if (exact == 0.0) {
-                    ++zeros;
-                    ASSERT_EQ(got, 0.0f) << tf.name << " cells " << cells << " v " << v;
-                } else {
-                    ASSERT_GE(got, 0.0f);
+            // Pieces (when the TF has them) and cells alike.
+            for (const bool pieces : {true, false}) {
+                const TfLut lut(tf, cells, pieces);
+                std::size_t zeros = 0;
+                for (float v : probes(tf)) {
+                    const double exact = tf.evaluate(static_cast<double>(v)).w;
+                    const float got = lut.lookup(v).w;
+                    if (exact == 0.0) {
+                        ++zeros;
+                        ASSERT_EQ(got, 0.0f)
+                            << tf.name << " cells " << cells << " pieces " << pieces << " v " << v;
+                    } else {
+                        ASSERT_GE(got, 0.0f);
+                    }
                 }
+                EXPECT_GT(zeros, 100u);
             }
-            EXPECT_GT(zeros, 100u);
         }
     }
     // The probes can catch a leak: plain interpolation between the grid entries (what a naive
     // LUT returns) is non-zero at probes where the exact alpha is zero.
     const TransferFunction tf = tfPresetAnchorVtk();
-    const TfLut lut(tf, 16);
+    const TfLut lut(tf, 16, false);
     const double step = (static_cast<double>(lut.hi()) - lut.lo()) / lut.cells();
     std::size_t leaks = 0;
     for (float v : probes(tf)) {
@@ -228,24 +248,49 @@ TEST(TransferFunction, LutIsExactlyZeroWhereTheTfIs) {
     EXPECT_GT(leaks, 10u);
 }
 
+TEST(TransferFunction, PiecesAreTheExactTfToFloatRounding) {
+    for (const TransferFunction& tf : {tfPresetAnchorVtk(), tfPresetContrastVessels(),
+                                       tfPresetBone(), tfPresetSoftTissue(), narrowBump()}) {
+        const TfLut lut(tf);
+        ASSERT_NE(lut.segments(), nullptr) << tf.name;
+        const double worst = worstError(tf, lut);
+        // No table: the error is float rounding of (v - x) * slope, < 1e-3 for the cells.
+        EXPECT_LT(worst, 2e-6) << tf.name;
+        EXPECT_EQ(lut.lookup(std::numeric_limits<float>::quiet_NaN()), vec4(0.0f));
+        EXPECT_EQ(lut.lookup(std::numeric_limits<float>::infinity()), lut.lookup(1e6f));
+        EXPECT_EQ(lut.lookup(-std::numeric_limits<float>::infinity()), lut.lookup(-1e6f));
+    }
+    // Objects, more than 15 points or values beyond 1e6 keep the cells.
+    EXPECT_EQ(TfLut(withObjects()).segments(), nullptr);
+    TransferFunction many;
+    for (int i = 0; i < 16; ++i) {
+        many.points.push_back({100.0f * static_cast<float>(i), vec3(0.5f), 0.01f * i});
+    }
+    EXPECT_EQ(TfLut(many).segments(), nullptr);
+    many.points.pop_back();
+    EXPECT_NE(TfLut(many).segments(), nullptr);
+    TransferFunction huge = tfPresetBone();
+    huge.points.push_back({2e6f, vec3(1.0f), 0.5f});
+    EXPECT_EQ(TfLut(huge).segments(), nullptr);
+    EXPECT_EQ(TfLut().segments(), nullptr);
+    // A step (two points at one value) takes the upper side at the value, as evaluate().
+    TransferFunction step;
+    step.points = {{100.0f, vec3(1.0f), 0.0f}, {100.0f, vec3(1.0f), 0.5f}};
+    const TfLut stepLut(step);
+    ASSERT_NE(stepLut.segments(), nullptr);
+    EXPECT_EQ(stepLut.lookup(100.0f).w, 0.5f);
+    EXPECT_EQ(stepLut.lookup(std::nextafter(100.0f, 0.0f)).w, 0.0f);
+    EXPECT_EQ(step.evaluate(100.0).w, 0.5);
+}
+
 TEST(TransferFunction, LutIsCloseToTheExactTf) {
     const TransferFunction tf = tfPresetAnchorVtk();
-    const TfLut lut(tf);
-    double worst = 0.0;
-    for (float v : probes(tf)) {
-        const dvec4 e = tf.evaluate(static_cast<double>(v));
-        const vec4 l = lut.lookup(v);
-        worst = std::max(worst, std::abs(static_cast<double>(l.w) - e.w));
-        if (e.w > 0.0) {
-            for (int c = 0; c < 3; ++c) {
-                worst = std::max(worst, std::abs(static_cast<double>(l[c]) - e[c]));
-            }
-        }
-    }
+    const TfLut lut(tf, TfLut::kDefaultCells, false);
+    const double worst = worstError(tf, lut);
     // Piecewise linear with knots the grid does not hit: error <= slope * cell; here < 1e-3.
     EXPECT_LT(worst, 1e-3);
     // The narrow bump survives through the Mixed cells even on a coarse LUT.
-    const TfLut coarse(narrowBump(), 16);
+    const TfLut coarse(narrowBump(), 16, false);
     EXPECT_NEAR(coarse.lookup(1000.5f).w, 0.5f, 1e-6f);
     EXPECT_NEAR(coarse.lookup(1000.25f).w, 0.25f, 1e-6f);
     // Outside the control points the end values hold; NaN is transparent.

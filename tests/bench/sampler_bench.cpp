@@ -29,7 +29,8 @@ using namespace focal::kernel;
 struct Scene {
     VolumePtr volume;
     FeatureVolumesPtr features;
-    TfLut lut{tfPresetSoftTissue()};
+    TfLut lut{tfPresetSoftTissue()};  // in pieces (TfSegments)
+    TfLut cellsLut{tfPresetSoftTissue(), TfLut::kDefaultCells, false};
 };
 
 const Scene& scene() {
@@ -83,7 +84,8 @@ std::vector<std::pair<ChunkRay, std::int64_t>> scattered(const Scene& s, bool wi
 }
 
 // Arg 0: cells per call; arg 1: 1 = boundary (mask, silhouette), 0 = dvr; arg 2: 0 = the calls
-// walk one ray, 1 = each call on another of the scattered rays.
+// walk one ray, 1 = each call on another of the scattered rays; arg 3: the TF looked up in its
+// pieces (1, the default for a TF of points) or in the 4096 cells (0).
 void bmSampleRun(benchmark::State& state) {
     const Scene& s = scene();
     const int cells = static_cast<int>(state.range(0));
@@ -93,7 +95,7 @@ void bmSampleRun(benchmark::State& state) {
         state.range(2) != 0 ? scattered(s, boundary)
                             : std::vector<std::pair<ChunkRay, std::int64_t>>{};
     ChunkClassify c;
-    c.lut = s.lut.tables();
+    c.lut = (state.range(3) != 0 ? s.lut : s.cellsLut).tables();
     c.cellOverHRef = static_cast<float>(r.stepMm);
     if (boundary) {
         c.gradient = s.features->gradientPart()->quantised.front().data();
@@ -132,7 +134,7 @@ void bmSampleRun(benchmark::State& state) {
 }
 BENCHMARK(bmSampleRun)
     ->Name("sampler/run_cells_boundary")
-    ->ArgsProduct({{8, 16, 17, 32, 64}, {0, 1}, {0, 1}});
+    ->ArgsProduct({{8, 16, 17, 32, 64}, {0, 1}, {0, 1}, {0, 1}});
 
 #if defined(__x86_64__)
 // One gather instruction over a 256 KiB table (L2-resident): the unit the sampler's cost is

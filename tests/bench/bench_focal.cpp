@@ -167,6 +167,24 @@ std::vector<dvec3> moveOffsets(const Setup& s) {
     return offsets;
 }
 
+// The scripted moves' state: a renderer and the full-quality image of the 100-px sphere at the
+// first offset, which each move recasts from; next() is the sphere at the following offset.
+struct MoveScript {
+    std::vector<dvec3> offsets;
+    CpuRenderer r;
+    Image img{kSize, kSize};
+    FrameStats st;
+    FocalShape previous;
+    std::size_t k = 1;
+
+    template <typename Inputs>
+    MoveScript(const Setup& s, const Inputs& inputs, const RenderSettings& settings)
+        : offsets(moveOffsets(s)), previous(s.sphere(100.0, offsets[0])) {
+        r.render(inputs(&previous), settings, img, st);
+    }
+    FocalShape next(const Setup& s) { return s.sphere(100.0, offsets[k++ % offsets.size()]); }
+};
+
 // 50 scripted 5-px moves of a 100-px sphere over boundary context: each iteration recasts the
 // old and the new footprint into the previous full-quality image (an incremental frame). Arg 1:
 // with the workbench's ContextBlockCache (the context blocks no focal interval cuts, and the focal
@@ -186,31 +204,25 @@ void bmIncrementalMove(benchmark::State& state) {
     if (state.range(1) != 0) {
         settings.context.mode = ContextMode::Dmip;
     }
-    const std::vector<dvec3> offsets = moveOffsets(s);
-    CpuRenderer r;
-    Image img(kSize, kSize);
-    FrameStats st;
-    FocalShape previous = s.sphere(100.0, offsets[0]);
-    r.render(inputs(&previous), settings, img, st);
+    MoveScript m(s, inputs, settings);
+    FrameStats& st = m.st;
     const std::uint64_t fullRays = st.counters.raysCast;
     std::vector<double> cached;
     std::vector<double> focalCached;
     std::vector<double> pieces;
     std::vector<double> ms;
     std::vector<double> rays;
-    std::size_t k = 1;
     const double cpu0 = cpuMs();
     for (auto _ : state) {
-        const FocalShape next = s.sphere(100.0, offsets[k % offsets.size()]);
-        ++k;
-        r.recastFocal(inputs(&next), settings, &previous, img, st);
+        const FocalShape next = m.next(s);
+        m.r.recastFocal(inputs(&next), settings, &m.previous, m.img, st);
         cached.push_back(static_cast<double>(st.counters.contextBlocksCached));
         focalCached.push_back(static_cast<double>(st.counters.focalBlocksCached));
         pieces.push_back(static_cast<double>(st.counters.cutPiecesCached));
         state.SetIterationTime(st.frameMs * 1e-3);
         ms.push_back(st.frameMs);
         rays.push_back(static_cast<double>(st.counters.raysCast));
-        previous = next;
+        m.previous = next;
     }
     report(state, ms, cpu0, st, static_cast<std::uint64_t>(median(rays)));
     state.counters["full_frame_rays"] = static_cast<double>(fullRays);
@@ -262,19 +274,13 @@ void bmMoveWhere(benchmark::State& state) {
         return in;
     };
     const RenderSettings settings = workbenchDefaults();
-    const std::vector<dvec3> offsets = moveOffsets(s);
-    CpuRenderer r;
-    Image img(kSize, kSize);
-    FrameStats st;
-    FocalShape previous = s.sphere(100.0, offsets[0]);
-    r.render(inputs(&previous), settings, img, st);
+    MoveScript m(s, inputs, settings);
+    FrameStats& st = m.st;
     constexpr int kGroups = 3;  // both footprints, the new one only, the old one only
     double ms[kGroups] = {}, cells[kGroups] = {}, rays[kGroups] = {}, pieces[kGroups] = {};
-    std::size_t k = 1;
     for (auto _ : state) {
-        const FocalShape next = s.sphere(100.0, offsets[k % offsets.size()]);
-        ++k;
-        const PixelMask before = focalFootprint(&previous, s.camera, kSize, kSize);
+        const FocalShape next = m.next(s);
+        const PixelMask before = focalFootprint(&m.previous, s.camera, kSize, kSize);
         const PixelMask after = focalFootprint(&next, s.camera, kSize, kSize);
         const PixelMask both = PixelMask::unite(before, after);
         std::vector<PixelMask> group(kGroups, PixelMask(both.domain()));
@@ -289,7 +295,7 @@ void bmMoveWhere(benchmark::State& state) {
         }
         double moveMs = 0.0;
         for (int g = 0; g < kGroups; ++g) {
-            r.render(inputs(&next), settings, group[static_cast<std::size_t>(g)], img, st);
+            m.r.render(inputs(&next), settings, group[static_cast<std::size_t>(g)], m.img, st);
             ms[g] += st.frameMs;
             moveMs += st.frameMs;
             cells[g] += static_cast<double>(st.counters.cellsSampled);
@@ -297,7 +303,7 @@ void bmMoveWhere(benchmark::State& state) {
             pieces[g] += static_cast<double>(st.counters.cutPiecesCached);
         }
         state.SetIterationTime(moveMs * 1e-3);
-        previous = next;
+        m.previous = next;
     }
     const double n = static_cast<double>(state.iterations());
     const char* names[kGroups] = {"both", "new_only", "old_only"};

@@ -1,6 +1,7 @@
 // BrickGrid: per-brick value range, max |g| and any-mask over the brick plus a one-voxel apron.
 // METHOD §7: apron [B·b - 1, B·b + B] per axis, clamped, so a sample in a border cell is covered.
-// Choices: NaN voxels are ignored in the range (Inf kept: conservative); parallel over brick rows.
+// Choices: NaN voxels are ignored in the range (Inf kept: conservative), a range whose width
+// overflows float is widened to everything; parallel over brick rows.
 #include "renderer/brick_grid.h"
 
 #include <tbb/blocked_range.h>
@@ -82,6 +83,14 @@ BrickGrid BrickGrid::build(const Volume& volume, const FeatureVolumes* features,
                     if (!(info.minValue <= info.maxValue)) {
                         info.minValue = 1.0f;  // no finite value: an empty range (min > max)
                         info.maxValue = 0.0f;
+                    } else if (!std::isfinite(info.maxValue - info.minValue)) {
+                        // Finite voxels so far apart that b - a overflows: the sampler's lerp
+                        // a + t (b - a) then gives +-Inf or NaN, outside [min, max] (found by
+                        // `focal stress`, seed 20261214: a TF step at the largest float, seen
+                        // only by such samples, was skipped). Any value may come out.
+                        info.minValue = -std::numeric_limits<float>::infinity();
+                        info.maxValue = std::numeric_limits<float>::infinity();
+                        info.allFinite = false;
                     }
                     float mg = 0.0f;
                     bool any = false;

@@ -20,11 +20,12 @@ class FeatureVolumes;
 // Summary of one brick, over voxels [B·b - 1, B·b + B] per axis (clamped to the grid), so that
 // every trilinear sample whose position lies in the brick's cells reads only covered voxels.
 struct BrickInfo {
-    float minValue = 0.0f;      // finite voxel values of the ORIGINAL volume (classification's f)
-    float maxValue = 0.0f;      // min > max when the apron holds no finite value
+    float minValue = 0.0f;      // finite voxel values of the ORIGINAL volume (classification's f);
+    float maxValue = 0.0f;      // min > max when the apron holds no finite value; [-Inf, Inf] when
+                                // max - min overflows float (the lerp can then give any value)
     float maxMagnitude = 0.0f;  // max |g| (value/mm); 0 when |g| was not built
     bool anyMask = false;       // any boundary voxel; false when the mask was not built
-    bool allFinite = true;      // no NaN or Inf voxel: every sample in the brick is finite
+    bool allFinite = true;  // no NaN or Inf voxel and no overflowing range: every sample is finite
 };
 
 class BrickGrid {

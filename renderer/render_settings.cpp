@@ -3,9 +3,11 @@
 // reported as "field: was X, now Y" so that the CLI and the GUI can show it.
 #include "renderer/render_settings.h"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <utility>
 
 namespace focal {
@@ -186,7 +188,15 @@ std::vector<std::string> RenderSettings::validate() {
     clampField(w, "context.dmip.window_hi", d.windowHiHu, -1e30f, 1e30f, 300.0f);
     if (!(d.windowHiHu > d.windowLoHu)) {
         const float before = d.windowHiHu;
-        d.windowHiHu = d.windowLoHu + 1.0f;
+        // lo + 1 is lo itself beyond 2^24 (1e30 + 1 == 1e30 left hi == lo, a zero-width window
+        // that presets then refused: found by `focal stress`); the next float always moves.
+        d.windowHiHu =
+            std::max(d.windowLoHu + 1.0f,
+                     std::nextafter(d.windowLoHu, std::numeric_limits<float>::infinity()));
+        if (d.windowHiHu > 1e30f) {  // lo was the largest allowed: move lo below it instead
+            d.windowHiHu = 1e30f;
+            d.windowLoHu = std::nextafter(d.windowHiHu, -std::numeric_limits<float>::infinity());
+        }
         w.push_back("context.dmip.window_hi: was " + fmt(before) + " (not above window_lo), now " +
                     fmt(d.windowHiHu));
     }

@@ -488,6 +488,7 @@ TfLut::TfLut(const TransferFunction& tf, int cells, bool pieces) : m_tf(sanitise
         std::fmin(static_cast<double>(loF32) + static_cast<double>(n) / static_cast<double>(inv32),
                   static_cast<double>(fMax)));
     m_cellsF = static_cast<float>(n);
+    m_exactOnly = !(static_cast<double>(m_hi) - static_cast<double>(m_lo) < 0.5 * fMax);
     // The grid the float lookup actually uses (m_lo rounded to float).
     const double loF = static_cast<double>(m_lo);
     const double stepF = 1.0 / static_cast<double>(m_invStep);

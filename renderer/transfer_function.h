@@ -170,6 +170,9 @@ public:
         if (m_hasSegments) {
             return m_segments.lookup(value);
         }
+        if (m_exactOnly) {
+            return std::isnan(value) ? vec4(0.0f) : vec4(m_tf.evaluate(static_cast<double>(value)));
+        }
         const float t = (value - m_lo) * m_invStep;
         if (!(t > 0.0f)) {
             return t <= 0.0f ? m_entries.front() : vec4(0.0f);  // NaN: transparent
@@ -218,6 +221,7 @@ public:
         float invStep = 1.0f;
         float cellsF = 1.0f;
         const TfSegments* segments = nullptr;  // null: the cells
+        bool exactOnly = false;                // every value to the exact TF (see exactOnly())
     };
     Tables tables() const {
         return {&m_entries.front().x,
@@ -225,8 +229,13 @@ public:
                 m_lo,
                 m_invStep,
                 m_cellsF,
-                m_hasSegments ? &m_segments : nullptr};
+                m_hasSegments ? &m_segments : nullptr,
+                m_exactOnly};
     }
+    // True when the grid spans more than half the float range (breakpoints beyond +-1e38):
+    // value - lo could overflow to +-Inf and pick an end entry far from the value's cell (found
+    // by `focal stress`, seed 20261214), so lookup() evaluates the exact TF instead.
+    bool exactOnly() const { return m_exactOnly; }
     // The pieces lookup() uses, when it uses them.
     const TfSegments* segments() const { return m_hasSegments ? &m_segments : nullptr; }
     float lo() const { return m_lo; }
@@ -238,6 +247,7 @@ private:
     TransferFunction m_tf;
     float m_lo = 0.0f;
     float m_hi = 1.0f;
+    bool m_exactOnly = false;
     float m_invStep = 1.0f;
     float m_cellsF = 1.0f;
     std::vector<vec4> m_entries;  // cells + 1, at lo + i * step

@@ -94,6 +94,9 @@ void classifyScalar(const ChunkRay& ray, const ChunkClassify& c, int i, Samples&
                 rgba[ch] = lut.segments->channel(ch, s, v);
             }
         }
+    } else if (lut.exactOnly) {
+        out.exact |= decltype(out.exact){1} << static_cast<unsigned>(i);  // TfLut::exactOnly
+        return;
     } else if (!(t > 0.0f)) {
         if (t <= 0.0f) {
             for (int ch = 0; ch < 4; ++ch) {
@@ -511,6 +514,12 @@ __attribute__((target("avx512f"))) inline __m512 silhouetteLanes(const ChunkClas
 __attribute__((target("avx512f"))) inline __mmask16 cellsLanes(const TfLut::Tables& lut, __m512 v,
                                                                __mmask16 lanes, __m512 rgba[4]) {
     const __m512 zero = _mm512_setzero_ps();
+    if (lut.exactOnly) {  // TfLut::exactOnly: every lane to the scalar code's exact TF
+        for (int ch = 0; ch < 4; ++ch) {
+            rgba[ch] = zero;
+        }
+        return lanes;
+    }
     const __m512 t =
         _mm512_mul_ps(_mm512_sub_ps(v, _mm512_set1_ps(lut.lo)), _mm512_set1_ps(lut.invStep));
     const __mmask16 low = static_cast<__mmask16>(lanes & ~_mm512_cmp_ps_mask(t, zero, _CMP_GT_OQ));

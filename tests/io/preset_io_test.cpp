@@ -205,6 +205,27 @@ TEST(PresetIo, RoundTripEveryField) {
     EXPECT_FALSE(parsePreset(presetToJson(q), "q.json").preset.focalShape.has_value());
 }
 
+// Stress random/20261214/5085: a dmip window beyond the clamp (lo = hi = 2e38) was validated to
+// lo = hi = 1e30 (lo + 1 does not move 1e30), which renders a zero-width window and which presets
+// refuse, so the stress reproducer could not be written. validate() now leaves hi > lo, both in
+// range, and the preset round-trips.
+TEST(PresetIo, ValidatedDmipWindowAtTheClampLimitRoundTrips) {
+    for (const float x : {2e38f, 1e30f, -1e30f, 16777216.0f}) {
+        Preset p;
+        p.settings.context.dmip.windowLoHu = x;
+        p.settings.context.dmip.windowHiHu = x;
+        const std::vector<std::string> warnings = p.settings.validate();
+        const DmipSettings& d = p.settings.context.dmip;
+        EXPECT_GT(d.windowHiHu, d.windowLoHu) << x;
+        EXPECT_LE(d.windowHiHu, 1e30f) << x;
+        EXPECT_GE(d.windowLoHu, -1e30f) << x;
+        EXPECT_FALSE(warnings.empty()) << x;
+        const PresetLoad back = parsePreset(presetToJson(p), "w.json");
+        EXPECT_EQ(back.preset.settings.context.dmip.windowLoHu, d.windowLoHu) << x;
+        EXPECT_EQ(back.preset.settings.context.dmip.windowHiHu, d.windowHiHu) << x;
+    }
+}
+
 TEST(PresetIo, MissingFieldsKeepTheirDefaults) {
     const PresetLoad l = parsePreset(R"({"version": 1})", "min.json");
     EXPECT_TRUE(l.warnings.empty());

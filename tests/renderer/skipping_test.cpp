@@ -1,7 +1,8 @@
 // Empty-space skipping (METHOD §7): with bricks on and off every mode gives the same image bit for
 // bit (jitter on, focal sphere present), and on a bone-only DVR scene at least half of the brick
 // runs the rays visit are skipped, with correspondingly fewer cells sampled; plus the stress
-// regressions: a step TF's LUT below its jump, and iso bricks holding NaN or Inf voxels.
+// regressions: a step TF's LUT below its jump, iso bricks holding NaN or Inf voxels, voxel ranges
+// whose lerp overflows and LUT grids wider than float.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -187,6 +188,19 @@ TEST(Skipping, SkipsAtLeastHalfTheBricksOnABoneScene) {
     EXPECT_LT(on.bricksVisible, on.bricksTotal / 2);
 }
 
+// The stress regressions' scene: `volume` (8^3 voxels of 1 mm) seen by an oblique orthographic
+// camera, `tf` for both regions, context dvr at h = 0.5 mm without a focal region.
+void setUpDvrScene(Scene& sc, VolumePtr volume, const TransferFunction& tf, RenderSettings& s) {
+    sc.volume = std::move(volume);
+    sc.contextTf = tf;
+    sc.focalTf = tf;
+    sc.camera = test::orthoCamera(dvec3(0.3, 1.0, 0.2), 16.0);
+    s.context.mode = ContextMode::Dvr;
+    s.focal.enabled = false;
+    s.sampling.stepMm = 0.5f;
+    sc.prepare(s);
+}
+
 // Root cause of stress random/1/1707 (and 744, 3369, 5709, 6056, 7886, 8026): a step TF (two
 // points at one value, alpha 0 then > 0) makes the LUT step far below a float ulp; rounding the
 // grid start to nearest put it ON the jump, so the front entry (returned for every value below)
@@ -203,17 +217,11 @@ TEST(Skipping, StepTfBelowItsJumpIsTransparentWithAndWithoutBricks) {
     EXPECT_TRUE(lut.transparentOver(-8.0f, -8.0f));
 
     Scene sc;
-    const ivec3 dims(8, 8, 8);
-    sc.volume = Volume::fromInt16(synthetic::centredGeometry(dims, dvec3(1.0)),
-                                  std::vector<std::int16_t>(512, std::int16_t{-8}));
-    sc.contextTf = tf;
-    sc.focalTf = tf;
-    sc.camera = test::orthoCamera(dvec3(0.3, 1.0, 0.2), 16.0);
     RenderSettings s;
-    s.context.mode = ContextMode::Dvr;
-    s.focal.enabled = false;
-    s.sampling.stepMm = 0.5f;
-    sc.prepare(s);
+    setUpDvrScene(sc,
+                  Volume::fromInt16(synthetic::centredGeometry(ivec3(8), dvec3(1.0)),
+                                    std::vector<std::int16_t>(512, std::int16_t{-8})),
+                  tf, s);
     FrameStats on, off;
     const Image a = sc.render(s, 4, 4, &on);
     s.skip.bricks = false;
@@ -250,6 +258,94 @@ TEST(Skipping, IsoDoesNotSkipANonFiniteBrickAsAbove) {
     EXPECT_GT(on.counters.bricksVisited, 0u);
     EXPECT_TRUE(test::bitIdentical(a, b));
     EXPECT_EQ(test::imageAlphaSum(b), 0.0);  // every sample is NaN: never above v
+}
+
+// Stress random/20261214/5712: finite voxels so far apart that b - a overflows (here -2.5e38
+// next to 2.7e38) make the lerp a + t (b - a) give +Inf or NaN, outside the brick's [min, max].
+// A TF step at the largest float is seen only by such samples: the brick was skipped as
+// transparent over [min, max] while the unskipped ray composited its +Inf samples.
+TEST(Skipping, LerpOverflowSamplesOutsideTheVoxelRangeAreNotSkipped) {
+    std::vector<float> v(512);
+    for (int i = 0; i < 512; ++i) {
+        // Slices alternate: z is the last lerp, so its overflow gives +Inf (not Inf - Inf = NaN).
+        v[static_cast<std::size_t>(i)] = ((i / 64) % 2 == 0) ? -2.5e38f : 2.7e38f;
+    }
+    const float top = std::numeric_limits<float>::max();
+    TransferFunction tf;
+    tf.points = {TfPoint{top, vec3(0.5f), 0.0f}, TfPoint{top, vec3(0.8f, 0.6f, 0.4f), 0.5f}};
+    Scene sc;
+    RenderSettings s;
+    s.sampling.jitter = true;
+    setUpDvrScene(sc,
+                  Volume::fromFloat(synthetic::centredGeometry(ivec3(8), dvec3(1.0)), std::move(v)),
+                  tf, s);
+    // The brick's range is widened to everything and its samples are no longer called finite.
+    EXPECT_EQ(sc.bricks.brick(0).minValue, -std::numeric_limits<float>::infinity());
+    EXPECT_EQ(sc.bricks.brick(0).maxValue, std::numeric_limits<float>::infinity());
+    EXPECT_FALSE(sc.bricks.brick(0).allFinite);
+    FrameStats on, off;
+    const Image a = sc.render(s, 6, 6, &on);
+    s.skip.bricks = false;
+    const Image b = sc.render(s, 6, 6, &off);
+    EXPECT_TRUE(test::bitIdentical(a, b));
+    EXPECT_GT(test::imageAlphaSum(b), 0.0);  // the overflowing samples are +Inf: visible
+}
+
+// A range that does not overflow keeps its exact [min, max] (the widening is only for overflow).
+TEST(Skipping, BrickRangeThatFitsFloatIsKeptExactly) {
+    std::vector<float> v(8, 1.0e38f);
+    v[0] = -1.0e38f;
+    const auto vol =
+        Volume::fromFloat(synthetic::centredGeometry(ivec3(2), dvec3(1.0)), std::move(v));
+    const BrickGrid g = BrickGrid::build(*vol, nullptr, 8);
+    EXPECT_EQ(g.brick(0).minValue, -1.0e38f);
+    EXPECT_EQ(g.brick(0).maxValue, 1.0e38f);
+    EXPECT_TRUE(g.brick(0).allFinite);
+}
+
+// Stress random/20261214/5085: a TF whose breakpoints span more than the float range (an object
+// edge at 4.1e38 in double) made the LUT's value - lo overflow to +Inf for values well inside
+// the grid, so lookup() returned the end entry (alpha 0.87) where the exact TF is 0. Such a LUT
+// evaluates the exact TF; with it skipping on = off again.
+TEST(Skipping, LutWiderThanFloatEvaluatesTheExactTf) {
+    TransferFunction tf;
+    tf.points = {TfPoint{-3.5512479e37f, vec3(0.99f, 0.99f, 0.58f), 1e-7f},
+                 TfPoint{-3.5512479e37f, vec3(0.17f, 0.83f, 0.56f), 0.87202454f}};
+    TfObject o;
+    o.name = "object";
+    o.kind = TfObjectKind::HuInterval;
+    o.loHu = -3.1141333e37f;
+    o.hiHu = 1.6765328e38f;
+    o.softEdgeHu = 2.4327606e38f;
+    o.opacity = 0.0f;  // an enabled object of opacity 0: alpha 0 inside it
+    tf.objects = {o};
+    const TfLut lut(tf);
+    EXPECT_TRUE(lut.exactOnly());
+    EXPECT_FALSE(TfLut(tfPresetSoftTissue()).exactOnly());
+    for (const float x : {-3e38f, -3.2e37f, 0.0f, 1e38f, 1.7e38f, 3e38f}) {
+        EXPECT_EQ(lut.lookup(x).w, static_cast<float>(tf.evaluate(x).w)) << x;
+    }
+    EXPECT_EQ(lut.lookup(1e38f).w, 0.0f);  // inside the object
+    EXPECT_EQ(lut.lookup(std::numeric_limits<float>::quiet_NaN()).w, 0.0f);
+
+    std::vector<float> v(512);
+    for (int i = 0; i < 512; ++i) {
+        v[static_cast<std::size_t>(i)] = (i % 3 == 0) ? 1e38f : -2e37f;  // in the object and not
+    }
+    Scene sc;
+    RenderSettings s;
+    setUpDvrScene(sc,
+                  Volume::fromFloat(synthetic::centredGeometry(ivec3(8), dvec3(1.0)), std::move(v)),
+                  tf, s);
+    for (const bool simd : {true, false}) {
+        kernel::setChunkSimdEnabled(simd);
+        s.skip.bricks = true;
+        const Image a = sc.render(s, 6, 6, nullptr);
+        s.skip.bricks = false;
+        const Image b = sc.render(s, 6, 6, nullptr);
+        EXPECT_TRUE(test::bitIdentical(a, b)) << "simd " << simd;
+    }
+    kernel::setChunkSimdEnabled(true);
 }
 
 }  // namespace

@@ -71,9 +71,20 @@ public:
         if (m_cacheable && m_px.cut != nullptr) {
             m_firstPieces = m_firstUncut ? nullptr : m_px.cut->of(bFirst);
             m_lastPieces = m_lastUncut ? nullptr : m_px.cut->of(bLast);
+            // Which pieces of the two end blocks lie wholly inside the segment, decided once
+            // (asked per piece, it was two lattice times each of several tests per piece).
+            m_firstInside = m_firstPieces != nullptr ? piecesInside(bFirst) : 0u;
+            m_lastInside = m_lastPieces != nullptr ? piecesInside(bLast) : 0u;
         }
         const std::int64_t end = cells.range.last + 1;
         for (std::int64_t u = unitOf(cells.range.first); u < end;) {
+            if (const std::int64_t merged = mergeMiddleBlocks(u); merged > 0) {
+                (m_focal ? m_counters.focalBlocksCached : m_counters.contextBlocksCached) +=
+                    static_cast<std::uint64_t>(merged);
+                u += merged * kContextBlockCells;
+                m_nextStore = u;
+                continue;
+            }
             if (const ContextBlockValue* v = knownUnit(u)) {
                 if (merge(*v)) {
                     ++(isPiece(u) ? m_counters.cutPiecesCached
@@ -123,6 +134,41 @@ private:
     const ContextBlockValue* knownUnit(std::int64_t u) const {
         const std::int64_t j = contextBlockOf(u);
         return cutAt(j) ? knownPiece(piecesOf(j), u >> kCutPieceShift) : known(j);
+    }
+
+    // From unit u on, merges the known blocks strictly between the segment's end blocks (never
+    // cut, so their slots are direct) while merge() would; returns how many. The tests of merge()
+    // with its threshold hoisted: no merge records a hit, so it is fixed for the stretch (block by
+    // block through knownUnit() these merges were a tenth of a focal move).
+    std::int64_t mergeMiddleBlocks(std::int64_t u) {
+        if (!m_cacheable || !m_px.read) {
+            return 0;
+        }
+        const std::int64_t j0 = contextBlockOf(u);
+        const std::int64_t i0 = j0 - m_px.firstBlock;
+        if (j0 <= m_bFirst || j0 >= m_bLast || i0 < 0) {
+            return 0;
+        }
+        const std::int64_t iEnd = std::min(m_bLast - m_px.firstBlock, m_px.count);
+        const T thr = m_record.firstHitT == kInfinity ? std::max(T(0.5), m_eps) : m_eps;
+        Vec3<T> c = m_acc.colour;
+        T t = m_acc.transmittance;
+        std::int64_t i = i0;
+        for (; i < iEnd; ++i) {
+            const ContextBlockValue& v = m_px.values[i];
+            if (!v.known() || v.focal() != m_focal) {
+                break;
+            }
+            const T vt = static_cast<T>(v.t);
+            if (t * vt <= thr) {
+                break;
+            }
+            c += t * Vec3<T>(static_cast<T>(v.red()), static_cast<T>(v.g), static_cast<T>(v.b));
+            t *= vt;
+        }
+        m_acc.colour = c;
+        m_acc.transmittance = t;
+        return i - i0;
     }
 
     // Merges a known value unless the ray's T crosses 1/2 or the termination threshold in it:
@@ -181,15 +227,29 @@ private:
         const ContextBlockValue* v = slot(j);
         return v != nullptr && v->known() && v->focal() == m_focal ? v : nullptr;
     }
-    // Piece p of a cut block whose group is `pieces`, when its cells (clipped to the ray's
-    // context domain) lie wholly inside the segment; null otherwise or without a group.
+    // Bit i: piece i of block j has its cells (clipped to the ray's context domain) wholly
+    // inside the segment.
+    unsigned piecesInside(std::int64_t j) const {
+        unsigned inside = 0;
+        for (int i = 0; i < kCutPiecesPerBlock; ++i) {
+            const std::int64_t p = j * kCutPiecesPerBlock + i;
+            const double lo = std::max(m_lattice.tau(p * kCutPieceCells), m_px.rayA);
+            const double hi = std::min(m_lattice.tau((p + 1) * kCutPieceCells), m_px.rayB);
+            if (m_seg.t0 <= lo && hi <= m_seg.t1) {
+                inside |= 1u << static_cast<unsigned>(i);
+            }
+        }
+        return inside;
+    }
+    // Piece p of a cut end block whose group is `pieces`, when its cells lie wholly inside the
+    // segment; null otherwise or without a group.
     ContextBlockValue* pieceSlot(ContextBlockValue* pieces, std::int64_t p) const {
         if (pieces == nullptr) {
             return nullptr;
         }
-        const double lo = std::max(m_lattice.tau(p * kCutPieceCells), m_px.rayA);
-        const double hi = std::min(m_lattice.tau((p + 1) * kCutPieceCells), m_px.rayB);
-        return m_seg.t0 <= lo && hi <= m_seg.t1 ? pieces + (p & (kCutPiecesPerBlock - 1)) : nullptr;
+        const unsigned inside = pieces == m_firstPieces ? m_firstInside : m_lastInside;
+        const auto i = static_cast<unsigned>(p & (kCutPiecesPerBlock - 1));
+        return ((inside >> i) & 1u) != 0 ? pieces + i : nullptr;
     }
     const ContextBlockValue* knownPiece(ContextBlockValue* pieces, std::int64_t p) const {
         if (!m_px.read) {
@@ -233,6 +293,8 @@ private:
     bool m_lastUncut = false;
     ContextBlockValue* m_firstPieces = nullptr;  // the end blocks' groups of pieces, when kept
     ContextBlockValue* m_lastPieces = nullptr;
+    unsigned m_firstInside = 0;  // their pieces inside the segment (piecesInside)
+    unsigned m_lastInside = 0;
 };
 
 // Policy: bool pre(p, T& m) (false: cell contributes nothing, skip the sample);

@@ -86,7 +86,7 @@ void CutBlockPieces::holdFor(std::int64_t j0, std::int64_t j1) {
 
 void CutBlockPieces::forgetFocal() {
     for (auto& group : pieces) {
-        forgetFocalBlocks(group, kCutPiecesPerBlock);
+        forgetFocalBlocks(group + kCutPiecesPerBlock, kCutPiecesPerBlock);
     }
 }
 

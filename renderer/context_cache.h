@@ -55,12 +55,14 @@ struct ContextBlockValue {
 };
 
 // The pieces of the (at most two) blocks that the focal interval's ends cut on one pixel's ray,
-// kept for the next frame: pieces[g][i] is piece i of block[g] (kNoBlock: group unused), tagged by
-// region as ContextBlockValue is.
+// kept for the next frame: pieces[g][i] is the context value of piece i of block[g] (kNoBlock:
+// group unused), pieces[g][kCutPiecesPerBlock + i] its focal value, tagged by region as
+// ContextBlockValue is. Both regions are kept: a piece the focal end passes over and back again
+// merges either way.
 struct CutBlockPieces {
     static constexpr std::int64_t kNoBlock = INT64_MIN;
     std::int64_t block[2] = {kNoBlock, kNoBlock};
-    ContextBlockValue pieces[2][kCutPiecesPerBlock];
+    ContextBlockValue pieces[2][2 * kCutPiecesPerBlock];
 
     ContextBlockValue* of(std::int64_t j) {
         return block[0] == j ? pieces[0] : (block[1] == j ? pieces[1] : nullptr);
@@ -71,10 +73,13 @@ struct CutBlockPieces {
     void forgetFocal();
 };
 
-// The blocks of one pixel's ray: values[j - firstBlock] for j in [firstBlock, firstBlock + count).
+// The blocks of one pixel's ray: values[j - firstBlock] for j in [firstBlock, firstBlock + count)
+// are their context values, focalValues[j - firstBlock] their focal values (each region keeps its
+// own, so a block the focal region uncovers or covers again merges).
 // rayA / rayB: the ray's context domain [max(box.t0, 0), box.t1) in mm, for the "uncut" test.
 struct PixelBlocks {
     ContextBlockValue* values = nullptr;  // null: no cache for this pixel
+    ContextBlockValue* focalValues = nullptr;
     std::int64_t firstBlock = 0;
     std::int64_t count = 0;
     double rayA = 0.0;
@@ -84,11 +89,9 @@ struct PixelBlocks {
 };
 
 // Drops the focal values of one pixel's blocks (a new focal generation).
-inline void forgetFocalBlocks(ContextBlockValue* values, std::int64_t count) {
+inline void forgetFocalBlocks(ContextBlockValue* focalValues, std::int64_t count) {
     for (std::int64_t i = 0; i < count; ++i) {
-        if (values[i].focal()) {
-            values[i] = ContextBlockValue{};
-        }
+        focalValues[i] = ContextBlockValue{};
     }
 }
 
@@ -118,8 +121,9 @@ std::uint64_t focalBlocksHash(const FocalSettings& focal, const TransferFunction
 // float path uses it; values are bit-exact copies, so results never depend on it.
 class ContextBlockCache {
 public:
-    // Above this many blocks (16 bytes each) a frame keeps no cache: 512 MiB. A 512^2 liver view
-    // at boundary's default step keeps 3.9 M (63 MiB); a 1024^2 one about four times as many.
+    // Above this many block values (16 bytes each; a block keeps two, context and focal) a frame
+    // keeps no cache: 512 MiB. A 512^2 liver view at boundary's default step keeps 7.8 M
+    // (126 MiB); a 1024^2 one about four times as many.
     static constexpr std::uint64_t kDefaultMaxBlocks = std::uint64_t{32} << 20;
     explicit ContextBlockCache(std::uint64_t maxBlocks = kDefaultMaxBlocks)
         : m_maxBlocks(maxBlocks) {}

@@ -322,18 +322,20 @@ PixelBlocks pixelBlocks(const RayKernel<T>& rk, double rayA, double rayB, const 
     std::vector<ContextBlockValue>& values = slot.tile->values;
     if (slot.fresh) {
         span = {};
+        // Two values a block: its context one, then (count further on) its focal one.
         if (count <= std::int64_t{1} << 20 &&
-            slot.cache->reserve(static_cast<std::uint64_t>(count))) {
+            slot.cache->reserve(2 * static_cast<std::uint64_t>(count))) {
             span = {first, static_cast<std::uint32_t>(values.size()),
                     static_cast<std::uint32_t>(count), slot.cache->focalGeneration()};
-            values.resize(values.size() + static_cast<std::size_t>(count));  // all unknown
+            values.resize(values.size() + 2 * static_cast<std::size_t>(count));  // all unknown
         }
     }
     if (span.count != 0 && span.firstBlock == first && span.count == count) {
         pb.values = values.data() + span.offset;
+        pb.focalValues = pb.values + count;
         const std::uint32_t generationSeen = span.focalGeneration;
         if (span.focalGeneration != slot.cache->focalGeneration()) {
-            forgetFocalBlocks(pb.values, count);  // of another focal TF or mode
+            forgetFocalBlocks(pb.focalValues, count);  // of another focal TF or mode
             span.focalGeneration = slot.cache->focalGeneration();
         }
         pb.firstBlock = first;

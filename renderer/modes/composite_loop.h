@@ -69,8 +69,12 @@ public:
         m_bFirst = bFirst;
         m_bLast = bLast;
         if (m_cacheable && m_px.cut != nullptr) {
-            m_firstPieces = m_firstUncut ? nullptr : m_px.cut->of(bFirst);
-            m_lastPieces = m_lastUncut ? nullptr : m_px.cut->of(bLast);
+            // The region's half of each group (CutBlockPieces).
+            const std::ptrdiff_t half = m_focal ? kCutPiecesPerBlock : 0;
+            ContextBlockValue* first = m_firstUncut ? nullptr : m_px.cut->of(bFirst);
+            ContextBlockValue* last = m_lastUncut ? nullptr : m_px.cut->of(bLast);
+            m_firstPieces = first != nullptr ? first + half : nullptr;
+            m_lastPieces = last != nullptr ? last + half : nullptr;
             // Which pieces of the two end blocks lie wholly inside the segment, decided once
             // (asked per piece, it was two lattice times each of several tests per piece).
             m_firstInside = m_firstPieces != nullptr ? piecesInside(bFirst) : 0u;
@@ -150,12 +154,13 @@ private:
             return 0;
         }
         const std::int64_t iEnd = std::min(m_bLast - m_px.firstBlock, m_px.count);
+        const ContextBlockValue* values = m_focal ? m_px.focalValues : m_px.values;
         const T thr = m_record.firstHitT == kInfinity ? std::max(T(0.5), m_eps) : m_eps;
         Vec3<T> c = m_acc.colour;
         T t = m_acc.transmittance;
         std::int64_t i = i0;
         for (; i < iEnd; ++i) {
-            const ContextBlockValue& v = m_px.values[i];
+            const ContextBlockValue& v = values[i];
             if (!v.known() || v.focal() != m_focal) {
                 break;
             }
@@ -218,7 +223,9 @@ private:
     }
     ContextBlockValue* slot(std::int64_t j) const {
         const std::int64_t i = j - m_px.firstBlock;
-        return m_cacheable && i >= 0 && i < m_px.count && uncut(j) ? m_px.values + i : nullptr;
+        return m_cacheable && i >= 0 && i < m_px.count && uncut(j)
+                   ? (m_focal ? m_px.focalValues : m_px.values) + i
+                   : nullptr;
     }
     const ContextBlockValue* known(std::int64_t j) const {
         if (!m_px.read) {

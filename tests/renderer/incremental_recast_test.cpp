@@ -475,6 +475,18 @@ TEST(IncrementalRecast, ContextCacheOnlyServesItsOwnKey) {
 
 // A small move leaves most pieces of the blocks that f_in and f_out cut on the same side of the
 // border: those are merged, not sampled again, and the picture is still a full render's.
+// img (colour and depth) is bit for bit the full render of `in` without a block cache.
+void expectFullRender(CpuRenderer& r, const RenderInputs& in, const RenderSettings& s,
+                      const Image& img, const std::string& what) {
+    RenderInputs plain = in;
+    plain.contextCache = nullptr;
+    Image full(kSize, kSize, true);
+    FrameStats fs;
+    r.render(plain, s, full, fs);
+    EXPECT_TRUE(test::bitIdentical(img, full)) << what;
+    EXPECT_TRUE(sameDepth(img, full)) << what;
+}
+
 TEST(IncrementalRecast, SmallMoveMergesTheCutBlocksPieces) {
     const Scene& sc = phantomScene();
     for (const ContextMode mode : {ContextMode::Boundary, ContextMode::Dvr, ContextMode::Off}) {
@@ -500,13 +512,8 @@ TEST(IncrementalRecast, SmallMoveMergesTheCutBlocksPieces) {
             r.recastFocal(in, s, &previous, img, st);
             pieces += st.counters.cutPiecesCached;
             rays += st.counters.raysCast;
-            RenderInputs plain = in;
-            plain.contextCache = nullptr;
-            Image full(kSize, kSize, true);
-            FrameStats fs;
-            r.render(plain, s, full, fs);
-            EXPECT_TRUE(test::bitIdentical(img, full)) << toString(mode) << " move " << i;
-            EXPECT_TRUE(sameDepth(img, full)) << toString(mode) << " move " << i;
+            expectFullRender(r, in, s, img,
+                             std::string(toString(mode)) + " move " + std::to_string(i));
         }
         // Each recast ray has two cut blocks of 8 pieces; a 0.5 mm move changes one or two of a
         // block's pieces on most rays. Merged per ray (measured): boundary 11.6 (its empty
@@ -516,6 +523,53 @@ TEST(IncrementalRecast, SmallMoveMergesTheCutBlocksPieces) {
             mode == ContextMode::Boundary ? 8 : (mode == ContextMode::Dvr ? 3 : 1);
         EXPECT_GT(rays, 1000u) << toString(mode);
         EXPECT_GE(pieces, perRay * rays) << toString(mode);
+    }
+}
+
+// Each block keeps a context and a focal value: a sphere moved away and back finds, on the way
+// back, the focal values of the blocks it covers again and the context values of the blocks it
+// uncovers again, so the second recast samples a fraction of the first one's cells (one value a
+// block, the second overwrote what the first needs), with the bits of a full render each time.
+TEST(IncrementalRecast, MovingAwayAndBackMergesBothRegionsValues) {
+    const Scene& sc = phantomScene();
+    for (const ContextMode mode : {ContextMode::Boundary, ContextMode::Dvr}) {
+        CpuRenderer r;
+        RenderSettings s;
+        s.context.mode = mode;
+        // A step whose blocks (64 cells) are a fifth of the sphere's chord: whole blocks inside
+        // the focal interval, as on the CT volumes.
+        const double extentMm = static_cast<double>(sc.volume->dims().x) * sc.volume->spacingMm().x;
+        const double diameterMm = 0.3 * extentMm;
+        s.sampling.stepAuto = false;
+        s.sampling.stepMm = static_cast<float>(diameterMm / (5.0 * 64.0));
+        ContextBlockCache cache;
+        const dvec3 shift(0.2 * extentMm, 0.0, 0.0);
+        const FocalShape here(
+            Pose{sc.volume->centreWorld() - shift, {1, 0, 0, 0}, dvec3(diameterMm)}, Sphere{});
+        const FocalShape there(
+            Pose{sc.volume->centreWorld() + shift, {1, 0, 0, 0}, dvec3(diameterMm)}, Sphere{});
+        RenderInputs in = sc.inputs();
+        // The context's TF in the focal region too: its cells are sampled, not skipped.
+        in.focalTf = in.contextTf;
+        in.focalLut = in.contextLut;
+        in.contextCache = &cache;
+        in.focalShape = &here;
+        Image img(kSize, kSize, true);
+        FrameStats st;
+        r.render(in, s, img, st);
+        std::uint64_t cells[2] = {};
+        const FocalShape* path[2][2] = {{&here, &there}, {&there, &here}};
+        for (int leg = 0; leg < 2; ++leg) {
+            in.focalShape = path[leg][1];
+            r.recastFocal(in, s, path[leg][0], img, st);
+            cells[leg] = st.counters.cellsSampled;
+            expectFullRender(r, in, s, img,
+                             std::string(toString(mode)) + " leg " + std::to_string(leg));
+        }
+        // Measured (phantom, 128^2): the way back samples 0.14 (boundary) and 0.28 (dvr) of the
+        // first leg's cells; with one value a block it sampled 0.61 and 0.68.
+        EXPECT_GT(cells[0], 100000u) << toString(mode);
+        EXPECT_LT(cells[1] * 20, cells[0] * 9) << toString(mode);
     }
 }
 

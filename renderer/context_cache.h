@@ -122,8 +122,8 @@ std::uint64_t focalBlocksHash(const FocalSettings& focal, const TransferFunction
 class ContextBlockCache {
 public:
     // Above this many block values (16 bytes each; a block keeps two, context and focal) a frame
-    // keeps no cache: 512 MiB. A 512^2 liver view at boundary's default step keeps 7.8 M
-    // (126 MiB); a 1024^2 one about four times as many.
+    // keeps no cache: 512 MiB. A 512^2 liver view at boundary's default step keeps 7.9 M (145 MiB
+    // with the cut blocks' pieces, `cache_MiB`); a 1024^2 one about four times as many.
     static constexpr std::uint64_t kDefaultMaxBlocks = std::uint64_t{32} << 20;
     explicit ContextBlockCache(std::uint64_t maxBlocks = kDefaultMaxBlocks)
         : m_maxBlocks(maxBlocks) {}

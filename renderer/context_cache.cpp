@@ -108,7 +108,7 @@ void ContextBlockCache::clear() {
 std::uint64_t ContextBlockCache::blockCount() const {
     std::uint64_t n = 0;
     for (const Tile& t : m_tiles) {
-        n += t.values.size();
+        n += t.values.size() + t.focalValues.size();
     }
     return n;
 }
@@ -116,7 +116,7 @@ std::uint64_t ContextBlockCache::blockCount() const {
 std::uint64_t ContextBlockCache::memoryBytes() const {
     std::uint64_t n = 0;
     for (const Tile& t : m_tiles) {
-        n += t.values.capacity() * sizeof(ContextBlockValue) +
+        n += (t.values.capacity() + t.focalValues.capacity()) * sizeof(ContextBlockValue) +
              t.spans.capacity() * sizeof(PixelSpan) + t.cut.capacity() * sizeof(CutBlockPieces);
     }
     return n;
@@ -130,7 +130,8 @@ void ContextBlockCache::begin(const ContextCacheKey& key, int tilesX, int tilesY
         t.spans.assign(static_cast<std::size_t>(tileSize) * static_cast<std::size_t>(tileSize),
                        PixelSpan{});
         t.values.clear();  // keeps its capacity: the next frame of the same size reuses it
-        t.cut.clear();     // allocated again (all unknown) where a focal interval cuts blocks
+        t.focalValues.clear();
+        t.cut.clear();  // allocated again (all unknown) where a focal interval cuts blocks
     }
     m_reserved = 0;
     m_overflow = false;
@@ -148,6 +149,14 @@ bool ContextBlockCache::reserve(std::uint64_t n) {
     return true;
 }
 
+bool ContextBlockCache::reserveMore(std::uint64_t n) {
+    if (m_reserved.fetch_add(n, std::memory_order_relaxed) + n > m_maxBlocks) {
+        m_reserved.fetch_sub(n, std::memory_order_relaxed);
+        return false;
+    }
+    return true;
+}
+
 bool ContextBlockCache::finish() {
     if (m_overflow) {
         clear();
@@ -156,8 +165,10 @@ bool ContextBlockCache::finish() {
     // Tiles grow pixel by pixel; give back what growth left over (the next frame of a similar
     // view needs about as much, so this copies rarely).
     for (Tile& t : m_tiles) {
-        if (t.values.capacity() > t.values.size() + t.values.size() / 2) {
-            t.values.shrink_to_fit();
+        for (std::vector<ContextBlockValue>* v : {&t.values, &t.focalValues}) {
+            if (v->capacity() > v->size() + v->size() / 2) {
+                v->shrink_to_fit();
+            }
         }
     }
     return m_valid;

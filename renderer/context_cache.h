@@ -75,7 +75,8 @@ struct CutBlockPieces {
 
 // The blocks of one pixel's ray: values[j - firstBlock] for j in [firstBlock, firstBlock + count)
 // are their context values, focalValues[j - firstBlock] their focal values (each region keeps its
-// own, so a block the focal region uncovers or covers again merges).
+// own, so a block the focal region uncovers or covers again merges; null until the pixel's ray
+// first meets a focal region that keeps blocks, or when the cache had no room for them).
 // rayA / rayB: the ray's context domain [max(box.t0, 0), box.t1) in mm, for the "uncut" test.
 struct PixelBlocks {
     ContextBlockValue* values = nullptr;  // null: no cache for this pixel
@@ -121,17 +122,21 @@ std::uint64_t focalBlocksHash(const FocalSettings& focal, const TransferFunction
 // float path uses it; values are bit-exact copies, so results never depend on it.
 class ContextBlockCache {
 public:
-    // Above this many block values (16 bytes each; a block keeps two, context and focal) a frame
-    // keeps no cache: 512 MiB. A 512^2 liver view at boundary's default step keeps 7.9 M (145 MiB
-    // with the cut blocks' pieces, `cache_MiB`); a 1024^2 one about four times as many.
+    // Above this many context block values (16 bytes each) a frame keeps no cache: 512 MiB. A
+    // 512^2 liver view at boundary's default step keeps 3.9 M (63 MiB); a 1024^2 one about four
+    // times as many. Focal values come on top, within the same bound, only for the pixels whose
+    // rays met a focal `dvr` region.
     static constexpr std::uint64_t kDefaultMaxBlocks = std::uint64_t{32} << 20;
     explicit ContextBlockCache(std::uint64_t maxBlocks = kDefaultMaxBlocks)
         : m_maxBlocks(maxBlocks) {}
 
+    static constexpr std::uint32_t kNoFocalValues = UINT32_MAX;
     struct PixelSpan {
         std::int64_t firstBlock = 0;
         std::uint32_t offset = 0;
         std::uint32_t count = 0;  // 0: this pixel has no blocks kept
+        // Its focal values in Tile::focalValues (kNoFocalValues: none yet).
+        std::uint32_t focalOffset = kNoFocalValues;
         // The focal generation its focal values belong to (older ones are dropped on use).
         std::uint32_t focalGeneration = 0;
     };
@@ -139,6 +144,7 @@ public:
     struct Tile {
         std::vector<PixelSpan> spans;
         std::vector<ContextBlockValue> values;
+        std::vector<ContextBlockValue> focalValues;
         // Per pixel (tileSize^2, row-major), allocated when a pixel of the tile first meets a
         // focal interval that cuts its blocks; empty before.
         std::vector<CutBlockPieces> cut;
@@ -161,6 +167,9 @@ public:
     // Room for n more blocks of one pixel (thread-safe); false once the frame passed maxBlocks,
     // which makes finish() drop the cache (memory stays bounded for tiny steps).
     bool reserve(std::uint64_t n);
+    // Room for n more values in any frame of the cache (thread-safe); false, and nothing kept,
+    // when they would pass maxBlocks (the cache stays valid: those values are just not kept).
+    bool reserveMore(std::uint64_t n);
     // ... and ends it; false (and a cleared cache) when it did not fit.
     bool finish();
     Tile& tile(int index) { return m_tiles[static_cast<std::size_t>(index)]; }

@@ -6,6 +6,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -298,8 +299,9 @@ FrameKernel<T, V> makeKernel(const FrameSetup& f, const V* voxels) {
 struct PixelCacheSlot {
     ContextBlockCache* cache = nullptr;
     ContextBlockCache::Tile* tile = nullptr;
-    int index = 0;       // the pixel within its tile, row-major
-    bool fresh = false;  // a whole-image render: the pixel's span is allocated anew
+    int index = 0;             // the pixel within its tile, row-major
+    bool fresh = false;        // a whole-image render: the pixel's span is allocated anew
+    bool focalBlocks = false;  // the focal region keeps blocks (focal `dvr`)
 };
 
 // The pixel's PixelBlocks: its span of the cache when there is one that matches this ray.
@@ -322,20 +324,37 @@ PixelBlocks pixelBlocks(const RayKernel<T>& rk, double rayA, double rayB, const 
     std::vector<ContextBlockValue>& values = slot.tile->values;
     if (slot.fresh) {
         span = {};
-        // Two values a block: its context one, then (count further on) its focal one.
         if (count <= std::int64_t{1} << 20 &&
-            slot.cache->reserve(2 * static_cast<std::uint64_t>(count))) {
+            slot.cache->reserve(static_cast<std::uint64_t>(count))) {
             span = {first, static_cast<std::uint32_t>(values.size()),
-                    static_cast<std::uint32_t>(count), slot.cache->focalGeneration()};
-            values.resize(values.size() + 2 * static_cast<std::size_t>(count));  // all unknown
+                    static_cast<std::uint32_t>(count), ContextBlockCache::kNoFocalValues,
+                    slot.cache->focalGeneration()};
+            values.resize(values.size() + static_cast<std::size_t>(count));  // all unknown
         }
     }
     if (span.count != 0 && span.firstBlock == first && span.count == count) {
         pb.values = values.data() + span.offset;
-        pb.focalValues = pb.values + count;
+        // The focal values: allocated (all unknown) when the ray first meets a focal region
+        // that keeps blocks, so a view keeps them only for the pixels the lens has visited.
+        std::vector<ContextBlockValue>& focalValues = slot.tile->focalValues;
+        const bool metFocal = std::any_of(segs.begin(), segs.end(), [](const Segment& sg) {
+            return sg.role == SegmentRole::Focal;
+        });
+        if (span.focalOffset == ContextBlockCache::kNoFocalValues && slot.focalBlocks && metFocal &&
+            focalValues.size() + static_cast<std::size_t>(count) < UINT32_MAX &&
+            slot.cache->reserveMore(static_cast<std::uint64_t>(count))) {
+            // The generation is left as it was: the pieces' focal halves may be older.
+            span.focalOffset = static_cast<std::uint32_t>(focalValues.size());
+            focalValues.resize(focalValues.size() + static_cast<std::size_t>(count));
+        }
+        if (span.focalOffset != ContextBlockCache::kNoFocalValues) {
+            pb.focalValues = focalValues.data() + span.focalOffset;
+        }
         const std::uint32_t generationSeen = span.focalGeneration;
         if (span.focalGeneration != slot.cache->focalGeneration()) {
-            forgetFocalBlocks(pb.focalValues, count);  // of another focal TF or mode
+            if (pb.focalValues != nullptr) {
+                forgetFocalBlocks(pb.focalValues, count);  // of another focal TF or mode
+            }
             span.focalGeneration = slot.cache->focalGeneration();
         }
         pb.firstBlock = first;
@@ -476,6 +495,7 @@ void renderTiles(const FrameSetup& f, const V* voxels, const CameraFrame& cam,
                     slot.cache = cache;
                     slot.tile = &cache->tile(tile);
                     slot.fresh = cacheFresh;
+                    slot.focalBlocks = f.shape != nullptr && f.s.focal.mode == FocalMode::Dvr;
                 }
                 for (int y = y0; y < y1; ++y) {
                     for (int x = x0; x < x1; ++x) {

@@ -155,6 +155,9 @@ private:
         }
         const std::int64_t iEnd = std::min(m_bLast - m_px.firstBlock, m_px.count);
         const ContextBlockValue* values = m_focal ? m_px.focalValues : m_px.values;
+        if (values == nullptr) {
+            return 0;
+        }
         const T thr = m_record.firstHitT == kInfinity ? std::max(T(0.5), m_eps) : m_eps;
         Vec3<T> c = m_acc.colour;
         T t = m_acc.transmittance;
@@ -223,9 +226,9 @@ private:
     }
     ContextBlockValue* slot(std::int64_t j) const {
         const std::int64_t i = j - m_px.firstBlock;
-        return m_cacheable && i >= 0 && i < m_px.count && uncut(j)
-                   ? (m_focal ? m_px.focalValues : m_px.values) + i
-                   : nullptr;
+        ContextBlockValue* values = m_focal ? m_px.focalValues : m_px.values;
+        return m_cacheable && values != nullptr && i >= 0 && i < m_px.count && uncut(j) ? values + i
+                                                                                        : nullptr;
     }
     const ContextBlockValue* known(std::int64_t j) const {
         if (!m_px.read) {

@@ -573,6 +573,45 @@ TEST(IncrementalRecast, MovingAwayAndBackMergesBothRegionsValues) {
     }
 }
 
+// Focal values are kept only for the pixels whose rays met a focal `dvr` region: a frame with a
+// small sphere adds at most its footprint's pixels' blocks to the frame without one, and a
+// frame with a focal `mip` region (which keeps no blocks) adds none.
+TEST(IncrementalRecast, FocalValuesAreKeptOnlyWhereTheLensHasBeen) {
+    const Scene& sc = phantomScene();
+    RenderSettings s;
+    s.sampling.stepAuto = true;
+    const FocalShape sphere(Pose{sc.volume->centreWorld(), {1, 0, 0, 0}, dvec3(30.0)}, Sphere{});
+    auto valuesKept = [&](const FocalShape* shape, FocalMode mode) {
+        RenderSettings rs = s;
+        rs.focal.mode = mode;
+        ContextBlockCache cache;
+        RenderInputs in = sc.inputs();
+        in.contextCache = &cache;
+        in.focalShape = shape;
+        CpuRenderer r;
+        Image img(kSize, kSize);
+        FrameStats st;
+        r.render(in, rs, img, st);
+        return cache.blockCount();
+    };
+    const std::uint64_t none = valuesKept(nullptr, FocalMode::Dvr);
+    const std::uint64_t dvr = valuesKept(&sphere, FocalMode::Dvr);
+    const std::uint64_t mip = valuesKept(&sphere, FocalMode::Mip);
+    const std::uint64_t footprint = focalFootprint(&sphere, sc.camera, kSize, kSize).count();
+    ASSERT_GT(footprint, 100u);
+    ASSERT_GT(none, 0u);
+    // The footprint's rays add one focal value for each of their blocks: at most the box's
+    // diagonal over a block's length, plus the two partial end blocks.
+    const double diagonalMm = glm::length(dvec3(sc.volume->dims()) * sc.volume->spacingMm());
+    const double blockMm =
+        64.0 * defaultStepVoxels(ContextMode::Boundary) * sc.volume->minSpacingMm();
+    const auto perPixel = static_cast<std::uint64_t>(diagonalMm / blockMm) + 2;
+    EXPECT_GT(dvr, none);
+    EXPECT_LE(dvr - none, footprint * perPixel);
+    EXPECT_LT((dvr - none) * 4, none);  // a 30 mm sphere: a small part of the view
+    EXPECT_EQ(mip, none);
+}
+
 // focalChangeMask reuses the renderer's last footprints: whatever the order of shapes and
 // cameras, it is the union of the two footprints computed afresh.
 TEST(IncrementalRecast, ChangeMaskFromRememberedFootprintsEqualsFreshOnes) {

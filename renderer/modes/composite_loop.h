@@ -142,8 +142,8 @@ private:
 
     // From unit u on, merges the known blocks strictly between the segment's end blocks (never
     // cut, so their slots are direct) while merge() would; returns how many. The tests of merge()
-    // with its threshold hoisted: no merge records a hit, so it is fixed for the stretch (block by
-    // block through knownUnit() these merges were a tenth of a focal move).
+    // with its threshold hoisted: no merge records a hit, so it is fixed for the stretch (a 5-px
+    // focal move 3 % faster than block by block through knownUnit(), paired, session 10).
     std::int64_t mergeMiddleBlocks(std::int64_t u) {
         if (!m_cacheable || !m_px.read) {
             return 0;

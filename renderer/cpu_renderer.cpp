@@ -5,6 +5,7 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/partitioner.h>
 
 #include <algorithm>
 #include <array>
@@ -477,11 +478,25 @@ void renderTiles(const FrameSetup& f, const V* voxels, const CameraFrame& cam,
     tileCounters.assign(static_cast<std::size_t>(tilesX * tilesY), FrameCounters{});
     const bool jitter = f.s.sampling.jitter;
     const std::uint32_t seed = f.s.sampling.seed;
+    // Only the region's tiles, one a task: the few dozen tiles of a focal move differ a lot in
+    // cost (a 5-px move 1.3 % faster than the image's whole tile range under TBB's auto
+    // partitioner, paired, session 11).
+    const int rtx0 = region.x0 / CpuRenderer::kTileSize;
+    const int rty0 = region.y0 / CpuRenderer::kTileSize;
+    const int rtw =
+        std::max((region.x1 + CpuRenderer::kTileSize - 1) / CpuRenderer::kTileSize - rtx0, 0);
+    const int rth =
+        std::max((region.y1 + CpuRenderer::kTileSize - 1) / CpuRenderer::kTileSize - rty0, 0);
+    if (rtw == 0 || rth == 0) {
+        return;
+    }
     tbb::parallel_for(
-        tbb::blocked_range<int>(0, tilesX * tilesY), [&](const tbb::blocked_range<int>& r) {
-            for (int tile = r.begin(); tile != r.end(); ++tile) {
-                const int tx = tile % tilesX;
-                const int ty = tile / tilesX;
+        tbb::blocked_range<int>(0, rtw * rth, 1),
+        [&](const tbb::blocked_range<int>& r) {
+            for (int i = r.begin(); i != r.end(); ++i) {
+                const int tx = rtx0 + i % rtw;
+                const int ty = rty0 + i / rtw;
+                const int tile = ty * tilesX + tx;
                 const int x0 = std::max(tx * CpuRenderer::kTileSize, region.x0);
                 const int y0 = std::max(ty * CpuRenderer::kTileSize, region.y0);
                 const int x1 = std::min((tx + 1) * CpuRenderer::kTileSize, region.x1);
@@ -525,7 +540,8 @@ void renderTiles(const FrameSetup& f, const V* voxels, const CameraFrame& cam,
                     }
                 }
             }
-        });
+        },
+        tbb::simple_partitioner());
 }
 
 // What the context's blocks depend on besides the focal region (ContextBlockCache).

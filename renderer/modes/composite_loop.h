@@ -492,23 +492,42 @@ inline void compositeCells(const FrameKernel<T, V>& fk, const RayKernel<T>& ray,
             const std::int64_t i0 = std::max(k0, cells.range.first + 1);
             const std::int64_t i1 = std::min(k1, cells.range.last - 1);
             if (i1 >= i0) {
-                if (!scalarCells(cells, k0, i0 - 1)) {
+                // The segment's clipped end cells in this run (k0 < i0: its first cell; k1 > i1:
+                // its last) are sampled with the chunks next to them (RunEnds), as slots with
+                // cell -1 and n: by the scalar cell loop they were 9 % of a 5-px focal move, and
+                // the move is 6.4 % faster (paired, session 11). A dropped one (no length) goes
+                // through visitCells as before.
+                auto endCell = [&](std::int64_t kEnd, RunEndCell& e) {
+                    const LatticeCell c = cells.cell(kEnd);
+                    e = RunEndCell{c.mid, static_cast<float>(c.length * invHRef)};
+                    return c.length > 0.0;
+                };
+                RunEnds ends;
+                bool firstPending = k0 < i0 && endCell(k0, ends.first);
+                bool lastPending = k1 > i1 && endCell(k1, ends.last);
+                if (!firstPending && !scalarCells(cells, k0, i0 - 1)) {
                     return false;
                 }
                 // Runs of up to 64 cells: the hard mask and the TF hull thin them, and packing
                 // the survivors 16 to a vector pays for the cells a terminating ray samples past
                 // its end (at most one run): the anchor frame 6 % faster than 16-cell runs,
                 // context off 22 % (docs/RENDERING.md, fourth round).
-                const int runCells = kRunCells;
                 RunSamples s;
-                for (std::int64_t k = i0; k <= i1; k += runCells) {
-                    const int n = static_cast<int>(std::min<std::int64_t>(runCells, i1 - k + 1));
-                    sampleRun(chunk, k, n, hullLo, hullHi, classifyIn, s);
+                for (std::int64_t k = i0; k <= i1;) {
+                    ends.before = firstPending;
+                    const std::int64_t room = kRunCells - (ends.before ? 1 : 0);
+                    ends.after = lastPending && i1 - k + 1 < room;
+                    const int n = static_cast<int>(std::min(room, i1 - k + 1));
+                    sampleRun(chunk, k, n, hullLo, hullHi, classifyIn, s,
+                              ends.before || ends.after ? &ends : nullptr);
+                    const int before = ends.before ? 1 : 0;
+                    firstPending = false;
+                    lastPending = lastPending && !ends.after;
                     // Cells outside the hull classify to alpha 0 and add nothing: not in s.
                     // The ray terminated at slot `slot` (cell k + cell[slot]).
                     auto terminate = [&](int slot) {
                         const int i = s.cell[slot];
-                        counters.cellsSampled += static_cast<std::uint64_t>(i + 1);
+                        counters.cellsSampled += static_cast<std::uint64_t>(before + i + 1);
                         counters.cellsTerminated +=
                             static_cast<std::uint64_t>(cells.range.last - (k + i));
                         return false;
@@ -562,9 +581,12 @@ inline void compositeCells(const FrameKernel<T, V>& fk, const RayKernel<T>& ray,
                         }
                         ++slot;
                     }
-                    counters.cellsSampled += static_cast<std::uint64_t>(n);
+                    counters.cellsSampled +=
+                        static_cast<std::uint64_t>(n + before + (ends.after ? 1 : 0));
+                    k += n;
                 }
-                return scalarCells(cells, i1 + 1, k1);
+                // The last cell when it was dropped or found no room in the last chunk.
+                return (k1 > i1 && !ends.after) ? scalarCells(cells, i1 + 1, k1) : true;
             }
         }
         return scalarCells(cells, k0, k1);

@@ -81,8 +81,10 @@ glm::vec3 gradientScalar(const ChunkRay& r, const ChunkClassify& c, float x, flo
     return out;
 }
 
+// cellOverHRef: the cell's length / h_ref (c.cellOverHRef for an interior cell).
 template <typename Samples>
-void classifyScalar(const ChunkRay& ray, const ChunkClassify& c, int i, Samples& out) {
+void classifyScalar(const ChunkRay& ray, const ChunkClassify& c, int i, Samples& out,
+                    float cellOverHRef) {
     const TfLut::Tables& lut = c.lut;
     const float v = out.value[i];
     const float t = (v - lut.lo) * lut.invStep;
@@ -151,7 +153,7 @@ void classifyScalar(const ChunkRay& ray, const ChunkClassify& c, int i, Samples&
         }
     }
     ap = !(ap >= 0.0f) ? 0.0f : (ap > 1.0f ? 1.0f : ap);
-    out.alpha[i] = fastCorrectOpacity(ap, c.cellOverHRef);
+    out.alpha[i] = fastCorrectOpacity(ap, cellOverHRef);
 }
 
 // f(p) of VoxelSampler on the int16 field.
@@ -188,7 +190,7 @@ void sampleLane(const ChunkRay& r, std::int64_t k0, int i, float valueLo, float 
     if (v >= valueLo && v <= valueHi) {
         out.candidates |= 1u << static_cast<unsigned>(i);
         if (classify != nullptr) {
-            classifyScalar(r, *classify, i, out);
+            classifyScalar(r, *classify, i, out, classify->cellOverHRef);
         }
     }
 }
@@ -202,18 +204,64 @@ void sampleScalar(const ChunkRay& r, std::int64_t k0, int count, float valueLo, 
     }
 }
 
+// The position float(o + mid d) (double, one rounding), as RayKernel::at and positionLanes.
+inline void positionAt(const ChunkRay& r, double mid, float p[3]) {
+    p[0] = static_cast<float>(r.ox + mid * r.dx);
+    p[1] = static_cast<float>(r.oy + mid * r.dy);
+    p[2] = static_cast<float>(r.oz + mid * r.dz);
+}
+
+// The hard mask at p's nearest voxel, as nearestMaskLanes.
+inline bool maskAtNearest(const ChunkRay& r, const float p[3]) {
+    const float hi[3] = {r.hx, r.hy, r.hz};
+    const std::ptrdiff_t stride[3] = {1, r.sy, r.sz};
+    std::ptrdiff_t m = 0;
+    for (int a = 0; a < 3; ++a) {
+        const float c = clampOrZero(p[a], hi[a]);
+        m += static_cast<std::ptrdiff_t>(static_cast<int>(c + 0.5f)) * stride[a];
+    }
+    return r.mask[m] != 0;
+}
+
+// A run's end cell by the scalar code: appended to out as a slot with cell `cell` when it is a
+// candidate.
+void sampleEndScalar(const ChunkRay& r, const RunEndCell& e, int cell, float valueLo, float valueHi,
+                     const ChunkClassify* classify, RunSamples& out) {
+    float p[3];
+    positionAt(r, e.midMm, p);
+    if (r.mask != nullptr && !maskAtNearest(r, p)) {
+        return;
+    }
+    const float v = valueScalar(r, p);
+    if (!(v >= valueLo && v <= valueHi)) {
+        return;
+    }
+    const int slot = out.count++;
+    out.cell[slot] = static_cast<std::int8_t>(cell);
+    out.px[slot] = p[0];
+    out.py[slot] = p[1];
+    out.pz[slot] = p[2];
+    out.value[slot] = v;
+    if (classify != nullptr) {
+        classifyScalar(r, *classify, slot, out, e.cellOverHRef);
+    }
+}
+
 // sampleRun's scalar twin: sampleScalar chunk by chunk, candidates copied to slots in order.
 void sampleRunScalar(const ChunkRay& r, std::int64_t k0, int count, float valueLo, float valueHi,
-                     const ChunkClassify* classify, RunSamples& out) {
+                     const ChunkClassify* classify, RunSamples& out, const RunEnds* ends) {
     out.count = 0;
     out.exact = 0;
+    if (ends != nullptr && ends->before) {
+        sampleEndScalar(r, ends->first, -1, valueLo, valueHi, classify, out);
+    }
     ChunkSamples c;
     for (int c0 = 0; c0 < count; c0 += kChunkCells) {
         sampleScalar(r, k0 + c0, std::min(kChunkCells, count - c0), valueLo, valueHi, classify, c);
         for (std::uint32_t m = c.candidates; m != 0; m &= m - 1) {
             const int i = std::countr_zero(m);
             const int slot = out.count++;
-            out.cell[slot] = static_cast<std::uint8_t>(c0 + i);
+            out.cell[slot] = static_cast<std::int8_t>(c0 + i);
             out.px[slot] = c.px[i];
             out.py[slot] = c.py[i];
             out.pz[slot] = c.pz[i];
@@ -234,6 +282,9 @@ void sampleRunScalar(const ChunkRay& r, std::int64_t k0, int count, float valueL
             out.gy[slot] = c.gy[i];
             out.gz[slot] = c.gz[i];
         }
+    }
+    if (ends != nullptr && ends->after) {
+        sampleEndScalar(r, ends->last, count, valueLo, valueHi, classify, out);
     }
 }
 
@@ -356,30 +407,36 @@ __attribute__((target("avx512f"))) inline __m512 exp2Lanes(__m512 z) {
     return _mm512_mul_ps(p, _mm512_castsi512_ps(scale));
 }
 
-// fastCorrectOpacity lane by lane (r is the same for all lanes).
-__attribute__((target("avx512f"))) inline __m512 correctLanes(__m512 a, float r) {
+// fastCorrectOpacity lane by lane, with each lane's exponent r (the series' coefficients in the
+// scalar code's order of operations).
+__attribute__((target("avx512f"))) inline __m512 correctLanes(__m512 a, __m512 r) {
     const __m512 zero = _mm512_setzero_ps();
-    if (!(r > 0.0f)) {
+    const __mmask16 positive = static_cast<__mmask16>(_mm512_cmp_ps_mask(a, zero, _CMP_GT_OQ) &
+                                                      _mm512_cmp_ps_mask(r, zero, _CMP_GT_OQ));
+    if (positive == 0) {
         return zero;
     }
-    const __mmask16 positive = _mm512_cmp_ps_mask(a, zero, _CMP_GT_OQ);
     const __m512 top = _mm512_set1_ps(0.99999994f);
     a = _mm512_mask_blend_ps(_mm512_cmp_ps_mask(a, top, _CMP_LT_OQ), top, a);
     const __m512 one = _mm512_set1_ps(1.0f);
-    const __m512 vr = _mm512_set1_ps(r);
-    __m512 v = _mm512_sub_ps(one, exp2Lanes(_mm512_mul_ps(vr, log2Lanes(_mm512_sub_ps(one, a)))));
+    __m512 v = _mm512_sub_ps(one, exp2Lanes(_mm512_mul_ps(r, log2Lanes(_mm512_sub_ps(one, a)))));
     v = _mm512_mask_blend_ps(_mm512_cmp_ps_mask(v, zero, _CMP_LT_OQ), v, zero);
     v = _mm512_mask_blend_ps(_mm512_cmp_ps_mask(v, one, _CMP_GT_OQ), v, one);
-    if (r <= 4.0f) {
-        const float c1 = r;
-        const float c2 = c1 * (1.0f - r) * 0.5f;
-        const float c3 = c2 * (2.0f - r) * (1.0f / 3.0f);
-        const float c4 = c3 * (3.0f - r) * 0.25f;
-        __m512 q = _mm512_add_ps(_mm512_set1_ps(c3), _mm512_mul_ps(a, _mm512_set1_ps(c4)));
-        q = _mm512_add_ps(_mm512_set1_ps(c2), _mm512_mul_ps(a, q));
-        q = _mm512_add_ps(_mm512_set1_ps(c1), _mm512_mul_ps(a, q));
+    const __mmask16 small =
+        static_cast<__mmask16>(_mm512_cmp_ps_mask(a, _mm512_set1_ps(0.015625f), _CMP_LT_OQ) &
+                               _mm512_cmp_ps_mask(r, _mm512_set1_ps(4.0f), _CMP_LE_OQ));
+    if (small != 0) {
+        const __m512 c1 = r;
+        const __m512 c2 =
+            _mm512_mul_ps(_mm512_mul_ps(c1, _mm512_sub_ps(one, r)), _mm512_set1_ps(0.5f));
+        const __m512 c3 = _mm512_mul_ps(_mm512_mul_ps(c2, _mm512_sub_ps(_mm512_set1_ps(2.0f), r)),
+                                        _mm512_set1_ps(1.0f / 3.0f));
+        const __m512 c4 = _mm512_mul_ps(_mm512_mul_ps(c3, _mm512_sub_ps(_mm512_set1_ps(3.0f), r)),
+                                        _mm512_set1_ps(0.25f));
+        __m512 q = _mm512_add_ps(c3, _mm512_mul_ps(a, c4));
+        q = _mm512_add_ps(c2, _mm512_mul_ps(a, q));
+        q = _mm512_add_ps(c1, _mm512_mul_ps(a, q));
         q = _mm512_mul_ps(a, q);
-        const __mmask16 small = _mm512_cmp_ps_mask(a, _mm512_set1_ps(0.015625f), _CMP_LT_OQ);
         v = _mm512_mask_blend_ps(small, v, q);
     }
     return _mm512_maskz_mov_ps(positive, v);
@@ -598,7 +655,8 @@ __attribute__((target("avx512f"))) __mmask16 classifyLanes(const ChunkClassify& 
                                                            __mmask16 lanes, const AxisLanes& ax,
                                                            const AxisLanes& ay, const AxisLanes& az,
                                                            __m512i base, __m512i dy, __m512i dz,
-                                                           Samples& out, int at) {
+                                                           Samples& out, int at,
+                                                           __m512 cellOverHRef) {
     const TfLut::Tables& lut = c.lut;
     const __m512 zero = _mm512_setzero_ps();
     __m512 rgba[4];
@@ -635,8 +693,7 @@ __attribute__((target("avx512f"))) __mmask16 classifyLanes(const ChunkClassify& 
     const __m512 one = _mm512_set1_ps(1.0f);
     ap = _mm512_maskz_mov_ps(_mm512_cmp_ps_mask(ap, zero, _CMP_GE_OQ), ap);
     ap = _mm512_mask_blend_ps(_mm512_cmp_ps_mask(ap, one, _CMP_GT_OQ), ap, one);
-    _mm512_storeu_ps(out.alpha + at,
-                     _mm512_maskz_mov_ps(visible, correctLanes(ap, c.cellOverHRef)));
+    _mm512_storeu_ps(out.alpha + at, _mm512_maskz_mov_ps(visible, correctLanes(ap, cellOverHRef)));
     return mixed;
 }
 
@@ -742,11 +799,12 @@ __attribute__((target("avx512f"))) void sampleAvx512(const ChunkRay& r, std::int
     if (classify != nullptr && out.candidates != 0) {
         if (std::popcount(out.candidates) < kMinGatherLanes) {
             for (std::uint32_t m = out.candidates; m != 0; m &= m - 1) {
-                classifyScalar(r, *classify, std::countr_zero(m), out);
+                classifyScalar(r, *classify, std::countr_zero(m), out, classify->cellOverHRef);
             }
         } else {
             out.exact = classifyLanes(*classify, v, static_cast<__mmask16>(out.candidates), cl.ax,
-                                      cl.ay, cl.az, cl.base, cl.dy, cl.dz, out, 0);
+                                      cl.ay, cl.az, cl.base, cl.dy, cl.dz, out, 0,
+                                      _mm512_set1_ps(classify->cellOverHRef));
         }
     }
 }
@@ -784,14 +842,16 @@ __attribute__((target("avx512f"))) inline void appendLanes(std::int32_t* dst, __
 }
 
 // sampleRun: three packing stages so that each gather works on up to 16 useful lanes.
-//   A: positions of every cell, the hard mask; the cells that pass are packed.
+//   A: positions of every cell (and of the end cells), the hard mask; the cells that pass are
+//      packed.
 //   B: values of the packed cells; the candidates (hull test) are packed again, into `out`.
 //   C: classification of the packed candidates.
 // Lane arithmetic is the chunk path's (the same helpers), so the bits are the scalar twin's.
 __attribute__((target("avx512f"))) void sampleRunAvx512(const ChunkRay& r, std::int64_t k0,
                                                         int count, float valueLo, float valueHi,
                                                         const ChunkClassify* classify,
-                                                        RunSamples& out) {
+                                                        RunSamples& out, const RunEnds* ends) {
+    const bool withEnds = ends != nullptr && (ends->before || ends->after);
     const __m512i iota = _mm512_set_epi32(15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0);
     alignas(64) std::int32_t cellB[kRunCells + kChunkCells];
     int nB = 0;
@@ -824,7 +884,7 @@ __attribute__((target("avx512f"))) void sampleRunAvx512(const ChunkRay& r, std::
             }
         }
     };
-    if (r.mask == nullptr) {
+    if (r.mask == nullptr && !withEnds) {
         // Every cell is live: no packing before the values.
         for (int g = 0; g < count; g += kChunkCells) {
             const __mmask16 live = liveLanes(count - g);
@@ -843,7 +903,7 @@ __attribute__((target("avx512f"))) void sampleRunAvx512(const ChunkRay& r, std::
                 values(px, py, pz, cell, live);
             }
         }
-    } else if (count <= kChunkCells) {
+    } else if (count <= kChunkCells && !withEnds) {
         // One chunk (a brick-by-brick walk's run): B on the lanes that pass, no packing pass.
         __m512 px, py, pz;
         positionLanes(r, k0, px, py, pz);
@@ -859,16 +919,36 @@ __attribute__((target("avx512f"))) void sampleRunAvx512(const ChunkRay& r, std::
         alignas(64) float az[kRunCells + kChunkCells];
         alignas(64) std::int32_t cellA[kRunCells + kChunkCells];
         int nA = 0;
+        // An end cell at its own midpoint, in cell order with the others.
+        auto endCell = [&](const RunEndCell& e, int cell) {
+            float p[3];
+            positionAt(r, e.midMm, p);
+            if (r.mask == nullptr || maskAtNearest(r, p)) {
+                ax[nA] = p[0];
+                ay[nA] = p[1];
+                az[nA] = p[2];
+                cellA[nA++] = cell;
+            }
+        };
+        if (withEnds && ends->before) {
+            endCell(ends->first, -1);
+        }
         for (int g = 0; g < count; g += kChunkCells) {
             const __mmask16 live = liveLanes(count - g);
             __m512 px, py, pz;
             positionLanes(r, k0 + g, px, py, pz);
-            const auto lanes = static_cast<__mmask16>(live & nearestMaskLanes(r, px, py, pz, live));
+            const auto lanes =
+                r.mask == nullptr
+                    ? live
+                    : static_cast<__mmask16>(live & nearestMaskLanes(r, px, py, pz, live));
             appendLanes(ax + nA, lanes, px);
             appendLanes(ay + nA, lanes, py);
             appendLanes(az + nA, lanes, pz);
             appendLanes(cellA + nA, lanes, _mm512_add_epi32(iota, _mm512_set1_epi32(g)));
             nA += std::popcount(static_cast<unsigned>(lanes));
+        }
+        if (withEnds && ends->after) {
+            endCell(ends->last, count);
         }
         for (int s = 0; s < nA; s += kChunkCells) {
             const int m = std::min(kChunkCells, nA - s);
@@ -884,25 +964,45 @@ __attribute__((target("avx512f"))) void sampleRunAvx512(const ChunkRay& r, std::
     out.count = nB;
     out.exact = 0;
     for (int i = 0; i < nB; ++i) {
-        out.cell[i] = static_cast<std::uint8_t>(cellB[i]);
+        out.cell[i] = static_cast<std::int8_t>(cellB[i]);
     }
     if (classify == nullptr) {
         return;
     }
+    // Each slot's length / h_ref: the run's, or an end cell's.
+    auto ratioOf = [&](int cell) {
+        return cell < 0 ? ends->first.cellOverHRef
+                        : (cell >= count ? ends->last.cellOverHRef : classify->cellOverHRef);
+    };
+    const __m512 runRatio = _mm512_set1_ps(classify->cellOverHRef);
     for (int s = 0; s < nB; s += kChunkCells) {
         const int m = std::min(kChunkCells, nB - s);
         if (m < kMinPackedGatherLanes) {
             for (int i = s; i < s + m; ++i) {
-                classifyScalar(r, *classify, i, out);
+                classifyScalar(r, *classify, i, out, ratioOf(cellB[i]));
             }
             continue;
+        }
+        __m512 ratio = runRatio;
+        if (withEnds) {
+            const __m512i cell = _mm512_loadu_si512(cellB + s);
+            if (ends->before) {
+                ratio = _mm512_mask_blend_ps(_mm512_cmpeq_epi32_mask(cell, _mm512_set1_epi32(-1)),
+                                             ratio, _mm512_set1_ps(ends->first.cellOverHRef));
+            }
+            if (ends->after) {
+                ratio =
+                    _mm512_mask_blend_ps(_mm512_cmpeq_epi32_mask(cell, _mm512_set1_epi32(count)),
+                                         ratio, _mm512_set1_ps(ends->last.cellOverHRef));
+            }
         }
         const __mmask16 lanes = liveLanes(m);
         const CornerLanes cl =
             cornerLanes(r, _mm512_loadu_ps(out.px + s), _mm512_loadu_ps(out.py + s),
                         _mm512_loadu_ps(out.pz + s));
-        const __mmask16 mixed = classifyLanes(*classify, _mm512_loadu_ps(out.value + s), lanes,
-                                              cl.ax, cl.ay, cl.az, cl.base, cl.dy, cl.dz, out, s);
+        const __mmask16 mixed =
+            classifyLanes(*classify, _mm512_loadu_ps(out.value + s), lanes, cl.ax, cl.ay, cl.az,
+                          cl.base, cl.dy, cl.dz, out, s, ratio);
         out.exact |= static_cast<std::uint64_t>(mixed) << static_cast<unsigned>(s);
     }
 }
@@ -947,14 +1047,14 @@ void sampleChunk(const ChunkRay& ray, std::int64_t k0, int count, float valueLo,
 }
 
 void sampleRun(const ChunkRay& ray, std::int64_t k0, int count, float valueLo, float valueHi,
-               const ChunkClassify* classify, RunSamples& out) {
+               const ChunkClassify* classify, RunSamples& out, const RunEnds* ends) {
 #ifdef FOCAL_HAVE_AVX512_PATH
     if (chunkSimdFits(ray, k0, classify) && g_simdEnabled.load(std::memory_order_relaxed)) {
-        sampleRunAvx512(ray, k0, count, valueLo, valueHi, classify, out);
+        sampleRunAvx512(ray, k0, count, valueLo, valueHi, classify, out, ends);
         return;
     }
 #endif
-    sampleRunScalar(ray, k0, count, valueLo, valueHi, classify, out);
+    sampleRunScalar(ray, k0, count, valueLo, valueHi, classify, out, ends);
 }
 
 bool shadingInLanes(const LightingSettings& light) {

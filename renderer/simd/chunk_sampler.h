@@ -104,7 +104,7 @@ void sampleChunk(const ChunkRay& ray, std::int64_t k0, int count, float valueLo,
 constexpr int kRunCells = 64;
 struct RunSamples {
     int count = 0;
-    std::uint8_t cell[kRunCells];
+    std::int8_t cell[kRunCells];  // -1 ... kRunCells - 1 (-1: RunEnds::before)
     // kChunkCells more: the AVX-512 path packs by whole-vector stores
     float px[kRunCells + kChunkCells];
     float py[kRunCells + kChunkCells];
@@ -124,8 +124,25 @@ struct RunSamples {
 // The AVX-512 path packs the cells that pass the hard mask, then the candidates, 16 to a vector
 // before the trilinear gathers and before the classification: with a sparse mask or a sparse TF
 // a gather works on whole vectors instead of a few live lanes.
+//
+// ends: the segment's clipped end cells next to the run, which a cell loop samples at their own
+// midpoints with their own length: cell k0 - 1 (before) and cell k0 + count (after), given by
+// their midpoint and length / h_ref (alpha = fastCorrectOpacity(..., that ratio)). They are
+// sampled with the run's cells, as slots with cell -1 and count, so they share its vectors (a
+// clipped cell by the scalar cell loop was ~9 % of a 5-px focal move, measured). count plus the
+// ends must not pass kRunCells.
+struct RunEndCell {
+    double midMm = 0.0;
+    float cellOverHRef = 1.0f;
+};
+struct RunEnds {
+    bool before = false;
+    bool after = false;
+    RunEndCell first;  // cell k0 - 1, when `before`
+    RunEndCell last;   // cell k0 + count, when `after`
+};
 void sampleRun(const ChunkRay& ray, std::int64_t k0, int count, float valueLo, float valueHi,
-               const ChunkClassify* classify, RunSamples& out);
+               const ChunkClassify* classify, RunSamples& out, const RunEnds* ends = nullptr);
 
 // value_i = f(p_i) at given index-space points for i < count (1 ... kChunkCells), bit for bit as
 // VoxelSampler<int16_t, float>; the ray's origin, direction, lattice and mask are not read. For

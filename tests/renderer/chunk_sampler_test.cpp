@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <random>
@@ -227,6 +228,32 @@ void expectRunEqualsChunks(const ChunkRay& ray, std::int64_t k0, int count, floa
     kernel::setChunkSimdEnabled(true);
 }
 
+// A random ray and classification for the packed-run tests: the hard mask on odd trials, the
+// two LUT kinds alternating, the silhouette and shading on most.
+struct RunTrial {
+    ChunkRay ray;
+    ChunkClassify classify;
+};
+RunTrial runTrial(const Scene& s, const TfLut& piecesLut, const TfLut& cellsLut, int trial,
+                  std::mt19937& rng) {
+    RunTrial t;
+    t.ray = randomRay(*s.volume, rng);
+    if (trial % 2 == 1) {
+        t.ray.mask = s.features->maskData();
+    }
+    ChunkClassify& c = t.classify;
+    c.lut = ((trial / 2) % 2 == 0 ? piecesLut : cellsLut).tables();
+    c.opacityFactor = 0.8f;
+    c.cellOverHRef = std::uniform_real_distribution<float>(0.01f, 6.0f)(rng);
+    if (trial % 3 != 0) {
+        withGradient(c, s, t.ray, trial % 7);
+        c.silhouette = trial % 5 != 0;
+        c.shade = trial % 4 != 1;
+        c.light.shininess = static_cast<float>(1 + 21 * (trial % 4));
+    }
+    return t;
+}
+
 TEST(ChunkSampler, PackedRunsEqualTheChunksCandidateByCandidate) {
     const Scene s = phantomScene(ivec3(40, 33, 21));
     const TfLut piecesLut(tfPresetAnchorVtk());
@@ -236,20 +263,9 @@ TEST(ChunkSampler, PackedRunsEqualTheChunksCandidateByCandidate) {
     std::mt19937 rng(23);
     int candidates[2] = {0, 0};  // without, with the hard mask
     for (int trial = 0; trial < 400; ++trial) {
-        ChunkRay ray = randomRay(*s.volume, rng);
-        if (trial % 2 == 1) {
-            ray.mask = s.features->maskData();
-        }
-        ChunkClassify c;
-        c.lut = ((trial / 2) % 2 == 0 ? piecesLut : cellsLut).tables();
-        c.opacityFactor = 0.8f;
-        c.cellOverHRef = std::uniform_real_distribution<float>(0.01f, 6.0f)(rng);
-        if (trial % 3 != 0) {
-            withGradient(c, s, ray, trial % 7);
-            c.silhouette = trial % 5 != 0;
-            c.shade = trial % 4 != 1;
-            c.light.shininess = static_cast<float>(1 + 21 * (trial % 4));
-        }
+        const RunTrial t = runTrial(s, piecesLut, cellsLut, trial, rng);
+        const ChunkRay& ray = t.ray;
+        const ChunkClassify& c = t.classify;
         const int count = 1 + (trial * 7) % kernel::kRunCells;
         const std::int64_t k0 = std::uniform_int_distribution<std::int64_t>(-20, 300)(rng);
         for (const bool simd : {true, false}) {
@@ -262,6 +278,105 @@ TEST(ChunkSampler, PackedRunsEqualTheChunksCandidateByCandidate) {
     }
     EXPECT_GT(candidates[0], 200);  // the comparisons saw candidates, with and without the mask
     EXPECT_GT(candidates[1], 20);
+}
+
+// A run's end cells (RunEnds) placed at the lattice midpoints of cells k0 - 1 and k0 + count,
+// with the run's length ratio, are those cells: the slots equal the longer run's bit for bit.
+// At other midpoints and ratios the SIMD path equals the scalar twin, and each end slot is the
+// sample at float(o + mid d) with alpha corrected by the end's own ratio.
+TEST(ChunkSampler, RunEndCellsAreSampledWithTheRun) {
+    const Scene s = phantomScene(ivec3(40, 33, 21));
+    const TfLut piecesLut(tfPresetAnchorVtk());
+    const TfLut cellsLut(tfPresetAnchorVtk(), TfLut::kDefaultCells, false);
+    std::mt19937 rng(31);
+    auto same = [](float a, float b) {
+        return std::bit_cast<std::uint32_t>(a) == std::bit_cast<std::uint32_t>(b);
+    };
+    auto sameSlot = [&](const kernel::RunSamples& a, int i, const kernel::RunSamples& b, int j,
+                        bool classified) {
+        bool eq = same(a.px[i], b.px[j]) && same(a.py[i], b.py[j]) && same(a.pz[i], b.pz[j]) &&
+                  same(a.value[i], b.value[j]);
+        if (classified) {
+            const bool mixed = ((a.exact >> i) & 1u) != 0;
+            eq = eq && mixed == (((b.exact >> j) & 1u) != 0);
+            if (!mixed) {
+                eq = eq && same(a.red[i], b.red[j]) && same(a.green[i], b.green[j]) &&
+                     same(a.blue[i], b.blue[j]) && same(a.opacity[i], b.opacity[j]) &&
+                     same(a.alpha[i], b.alpha[j]);
+            }
+        }
+        return eq;
+    };
+    int endSlots = 0;
+    int movedEndSlots = 0;
+    for (int trial = 0; trial < 400; ++trial) {
+        const RunTrial t = runTrial(s, piecesLut, cellsLut, trial, rng);
+        const ChunkRay& ray = t.ray;
+        const ChunkClassify& c = t.classify;
+        const ChunkClassify* classify = trial % 4 == 3 ? nullptr : &c;
+        const int count = 1 + (trial * 7) % (kernel::kRunCells - 2);
+        const std::int64_t k0 = std::uniform_int_distribution<std::int64_t>(-20, 300)(rng);
+        auto mid = [&](std::int64_t k) {
+            return (static_cast<double>(k) + 0.5 + ray.jitter) * ray.stepMm;
+        };
+        kernel::RunEnds ends;
+        ends.before = trial % 3 != 1;
+        ends.after = trial % 3 != 2;
+        ends.first = {mid(k0 - 1), c.cellOverHRef};
+        ends.last = {mid(k0 + count), c.cellOverHRef};
+        for (const bool simd : {true, false}) {
+            kernel::setChunkSimdEnabled(simd);
+            kernel::RunSamples run;
+            kernel::sampleRun(ray, k0, count, -500.0f, 3100.0f, classify, run, &ends);
+            kernel::RunSamples longer;
+            const int before = ends.before ? 1 : 0;
+            kernel::sampleRun(ray, k0 - before, count + before + (ends.after ? 1 : 0), -500.0f,
+                              3100.0f, classify, longer);
+            ASSERT_EQ(run.count, longer.count);
+            for (int i = 0; i < run.count; ++i) {
+                ASSERT_EQ(run.cell[i] + before, longer.cell[i]);
+                ASSERT_TRUE(sameSlot(run, i, longer, i, classify != nullptr)) << "slot " << i;
+                endSlots += run.cell[i] < 0 || run.cell[i] >= count ? 1 : 0;
+            }
+        }
+        // Midpoints anywhere in the end cells, ratios of their own.
+        kernel::RunEnds moved = ends;
+        std::uniform_real_distribution<double> u(0.0, 1.0);
+        moved.first = {mid(k0 - 1) + (u(rng) - 0.5) * ray.stepMm,
+                       static_cast<float>(u(rng)) * c.cellOverHRef};
+        moved.last = {mid(k0 + count) + (u(rng) - 0.5) * ray.stepMm,
+                      static_cast<float>(u(rng)) * c.cellOverHRef};
+        kernel::RunSamples runs[2];
+        for (const bool simd : {true, false}) {
+            kernel::setChunkSimdEnabled(simd);
+            kernel::sampleRun(ray, k0, count, -500.0f, 3100.0f, classify, runs[simd ? 0 : 1],
+                              &moved);
+        }
+        kernel::setChunkSimdEnabled(true);
+        ASSERT_EQ(runs[0].count, runs[1].count);
+        for (int i = 0; i < runs[0].count; ++i) {
+            ASSERT_EQ(runs[0].cell[i], runs[1].cell[i]);
+            ASSERT_TRUE(sameSlot(runs[0], i, runs[1], i, classify != nullptr)) << "slot " << i;
+            const int cell = runs[0].cell[i];
+            if (cell >= 0 && cell < count) {
+                continue;
+            }
+            ++movedEndSlots;
+            const kernel::RunEndCell& e = cell < 0 ? moved.first : moved.last;
+            ASSERT_TRUE(same(runs[0].px[i], static_cast<float>(ray.ox + e.midMm * ray.dx)) &&
+                        same(runs[0].py[i], static_cast<float>(ray.oy + e.midMm * ray.dy)) &&
+                        same(runs[0].pz[i], static_cast<float>(ray.oz + e.midMm * ray.dz)));
+            float v = 0.0f;
+            kernel::samplePoints(ray, &runs[0].px[i], &runs[0].py[i], &runs[0].pz[i], 1, &v);
+            ASSERT_TRUE(same(runs[0].value[i], v));
+            if (classify != nullptr && !c.silhouette && ((runs[0].exact >> i) & 1u) == 0) {
+                const float ap = std::clamp(runs[0].opacity[i] * c.opacityFactor, 0.0f, 1.0f);
+                ASSERT_TRUE(same(runs[0].alpha[i], fastCorrectOpacity(ap, e.cellOverHRef)));
+            }
+        }
+    }
+    EXPECT_GT(endSlots, 20);  // the end cells were candidates, as the run's cells
+    EXPECT_GT(movedEndSlots, 10);
 }
 
 TEST(ChunkSampler, HardMaskCandidatesAreTheNearestMaskVoxels) {

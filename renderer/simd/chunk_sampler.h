@@ -1,6 +1,6 @@
-// Samples f along a run of interior lattice cells, 16 at a time: positions and trilinear values of
-// int16 volumes (METHOD §0, §1), with AVX-512 when the CPU has it and the same arithmetic in
-// scalar code otherwise, so both give the same bits (tested). Selected once per process.
+// Samples f along a run of interior lattice cells (and the clipped segment end cells next to it),
+// 16 at a time: positions and trilinear values of int16 volumes (METHOD §0, §1), with AVX-512 when
+// the CPU has it, else the same arithmetic in scalar code: both give the same bits (tested).
 #pragma once
 
 #include <cstddef>

@@ -163,27 +163,35 @@ float valueScalar(const ChunkRay& r, const float p[3]) {
     return trilinearScalar(k, [b](std::ptrdiff_t o) { return static_cast<float>(b[o]); });
 }
 
+// The position float(o + mid d) (double, one rounding), as RayKernel::at and positionLanes.
+inline void positionAt(const ChunkRay& r, double mid, float p[3]) {
+    p[0] = static_cast<float>(r.ox + mid * r.dx);
+    p[1] = static_cast<float>(r.oy + mid * r.dy);
+    p[2] = static_cast<float>(r.oz + mid * r.dz);
+}
+
+// The hard mask at p's nearest voxel, as nearestMaskLanes.
+inline bool maskAtNearest(const ChunkRay& r, const float p[3]) {
+    const float hi[3] = {r.hx, r.hy, r.hz};
+    const std::ptrdiff_t stride[3] = {1, r.sy, r.sz};
+    std::ptrdiff_t m = 0;
+    for (int a = 0; a < 3; ++a) {
+        const float c = clampOrZero(p[a], hi[a]);
+        m += static_cast<std::ptrdiff_t>(static_cast<int>(c + 0.5f)) * stride[a];
+    }
+    return r.mask[m] != 0;
+}
+
 // Lane i of the scalar twin: position, hard mask, value, candidate bit, classification.
 void sampleLane(const ChunkRay& r, std::int64_t k0, int i, float valueLo, float valueHi,
                 const ChunkClassify* classify, ChunkSamples& out) {
-    const double mid = (static_cast<double>(k0 + i) + 0.5 + r.jitter) * r.stepMm;
-    const float p[3] = {static_cast<float>(r.ox + mid * r.dx),
-                        static_cast<float>(r.oy + mid * r.dy),
-                        static_cast<float>(r.oz + mid * r.dz)};
-    const float hi[3] = {r.hx, r.hy, r.hz};
-    const std::ptrdiff_t stride[3] = {1, r.sy, r.sz};
+    float p[3];
+    positionAt(r, (static_cast<double>(k0 + i) + 0.5 + r.jitter) * r.stepMm, p);
     out.px[i] = p[0];
     out.py[i] = p[1];
     out.pz[i] = p[2];
-    if (r.mask != nullptr) {
-        std::ptrdiff_t m = 0;
-        for (int a = 0; a < 3; ++a) {
-            const float c = clampOrZero(p[a], hi[a]);
-            m += static_cast<std::ptrdiff_t>(static_cast<int>(c + 0.5f)) * stride[a];
-        }
-        if (r.mask[m] == 0) {
-            return;  // not a candidate; its value is not needed
-        }
+    if (r.mask != nullptr && !maskAtNearest(r, p)) {
+        return;  // not a candidate; its value is not needed
     }
     const float v = valueScalar(r, p);
     out.value[i] = v;
@@ -202,25 +210,6 @@ void sampleScalar(const ChunkRay& r, std::int64_t k0, int count, float valueLo, 
     for (int i = 0; i < count; ++i) {
         sampleLane(r, k0, i, valueLo, valueHi, classify, out);
     }
-}
-
-// The position float(o + mid d) (double, one rounding), as RayKernel::at and positionLanes.
-inline void positionAt(const ChunkRay& r, double mid, float p[3]) {
-    p[0] = static_cast<float>(r.ox + mid * r.dx);
-    p[1] = static_cast<float>(r.oy + mid * r.dy);
-    p[2] = static_cast<float>(r.oz + mid * r.dz);
-}
-
-// The hard mask at p's nearest voxel, as nearestMaskLanes.
-inline bool maskAtNearest(const ChunkRay& r, const float p[3]) {
-    const float hi[3] = {r.hx, r.hy, r.hz};
-    const std::ptrdiff_t stride[3] = {1, r.sy, r.sz};
-    std::ptrdiff_t m = 0;
-    for (int a = 0; a < 3; ++a) {
-        const float c = clampOrZero(p[a], hi[a]);
-        m += static_cast<std::ptrdiff_t>(static_cast<int>(c + 0.5f)) * stride[a];
-    }
-    return r.mask[m] != 0;
 }
 
 // A run's end cell by the scalar code: appended to out as a slot with cell `cell` when it is a

@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <vector>
 
-#include "renderer/image.h"
+#include "renderer/core/image.h"
 
 namespace focal::io {
 

@@ -12,12 +12,12 @@
 #include <string_view>
 #include <vector>
 
-#include "renderer/camera.h"
-#include "renderer/feature_volumes.h"
-#include "renderer/focal_shape.h"
-#include "renderer/render_settings.h"
-#include "renderer/transfer_function.h"
-#include "renderer/volume.h"
+#include "renderer/classify/transfer_function.h"
+#include "renderer/core/camera.h"
+#include "renderer/core/render_settings.h"
+#include "renderer/core/volume.h"
+#include "renderer/features/feature_volumes.h"
+#include "renderer/focal/focal_shape.h"
 
 namespace focal::io {
 

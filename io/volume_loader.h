@@ -8,8 +8,8 @@
 #include <vector>
 
 #include "io/io_error.h"
-#include "renderer/progress.h"
-#include "renderer/volume.h"
+#include "renderer/core/progress.h"
+#include "renderer/core/volume.h"
 
 namespace focal::io {
 

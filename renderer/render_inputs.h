@@ -6,13 +6,13 @@
 // frame).
 #pragma once
 
-#include "renderer/brick_grid.h"
-#include "renderer/camera.h"
-#include "renderer/context_cache.h"
-#include "renderer/feature_volumes.h"
-#include "renderer/focal_shape.h"
-#include "renderer/transfer_function.h"
-#include "renderer/volume.h"
+#include "renderer/cache/context_cache.h"
+#include "renderer/classify/transfer_function.h"
+#include "renderer/core/camera.h"
+#include "renderer/core/volume.h"
+#include "renderer/features/brick_grid.h"
+#include "renderer/features/feature_volumes.h"
+#include "renderer/focal/focal_shape.h"
 
 namespace focal {
 

@@ -5,11 +5,11 @@
 
 #include <algorithm>
 
-#include "renderer/feature_volumes.h"
-#include "renderer/frame_stats.h"
-#include "renderer/image.h"
+#include "renderer/core/frame_stats.h"
+#include "renderer/core/image.h"
+#include "renderer/core/render_settings.h"
+#include "renderer/features/feature_volumes.h"
 #include "renderer/render_inputs.h"
-#include "renderer/render_settings.h"
 
 namespace focal {
 

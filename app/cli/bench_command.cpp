@@ -24,11 +24,11 @@
 #include "app/cli/cli_common.h"
 #include "app/cli/command_options.h"
 #include "io/preset_io.h"
-#include "renderer/brick_grid.h"
-#include "renderer/cpu_renderer.h"
-#include "renderer/feature_volumes.h"
-#include "renderer/focal_footprint.h"
-#include "renderer/image_metrics.h"
+#include "renderer/cpu/cpu_renderer.h"
+#include "renderer/eval/image_metrics.h"
+#include "renderer/features/brick_grid.h"
+#include "renderer/features/feature_volumes.h"
+#include "renderer/focal/focal_footprint.h"
 
 namespace focal::cli {
 namespace {

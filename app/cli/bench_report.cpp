@@ -10,7 +10,7 @@
 #include <map>
 #include <sstream>
 
-#include "renderer/cpu_renderer.h"
+#include "renderer/cpu/cpu_renderer.h"
 #include "renderer/synthetic/analytic_volumes.h"
 
 namespace focal::cli {

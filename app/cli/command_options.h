@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "renderer/brick_grid.h"
+#include "renderer/features/brick_grid.h"
 
 namespace focal::cli {
 

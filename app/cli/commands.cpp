@@ -8,7 +8,7 @@
 #include <string>
 
 #include "app/cli/command_options.h"
-#include "renderer/render_settings.h"
+#include "renderer/core/render_settings.h"
 
 namespace focal::cli {
 

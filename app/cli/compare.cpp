@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "app/cli/preset_scene.h"
-#include "renderer/cpu_renderer.h"
+#include "renderer/cpu/cpu_renderer.h"
 
 namespace focal::cli {
 

@@ -4,11 +4,11 @@
 #pragma once
 
 #include "io/preset_io.h"
-#include "renderer/frame_stats.h"
-#include "renderer/image.h"
-#include "renderer/image_metrics.h"
-#include "renderer/progress.h"
-#include "renderer/volume.h"
+#include "renderer/core/frame_stats.h"
+#include "renderer/core/image.h"
+#include "renderer/core/progress.h"
+#include "renderer/core/volume.h"
+#include "renderer/eval/image_metrics.h"
 
 namespace focal::cli {
 

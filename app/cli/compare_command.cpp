@@ -20,10 +20,10 @@
 #include "app/cli/preset_scene.h"
 #include "io/image_io.h"
 #include "io/preset_io.h"
-#include "renderer/brick_grid.h"
-#include "renderer/cpu_renderer.h"
-#include "renderer/feature_volumes.h"
-#include "renderer/image_metrics.h"
+#include "renderer/cpu/cpu_renderer.h"
+#include "renderer/eval/image_metrics.h"
+#include "renderer/features/brick_grid.h"
+#include "renderer/features/feature_volumes.h"
 
 namespace focal::cli {
 namespace {

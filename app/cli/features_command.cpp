@@ -13,8 +13,8 @@
 
 #include "app/cli/cli_common.h"
 #include "app/cli/command_options.h"
-#include "renderer/brick_grid.h"
-#include "renderer/feature_volumes.h"
+#include "renderer/features/brick_grid.h"
+#include "renderer/features/feature_volumes.h"
 
 namespace focal::cli {
 namespace {

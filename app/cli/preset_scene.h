@@ -6,13 +6,13 @@
 #include <optional>
 
 #include "io/preset_io.h"
-#include "renderer/brick_grid.h"
-#include "renderer/camera.h"
-#include "renderer/feature_volumes.h"
-#include "renderer/focal_shape.h"
+#include "renderer/classify/transfer_function.h"
+#include "renderer/core/camera.h"
+#include "renderer/features/brick_grid.h"
+#include "renderer/features/feature_volumes.h"
+#include "renderer/focal/focal_shape.h"
 #include "renderer/render_inputs.h"
 #include "renderer/renderer.h"
-#include "renderer/transfer_function.h"
 
 namespace focal::cli {
 

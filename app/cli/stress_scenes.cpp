@@ -18,9 +18,9 @@
 
 #include "io/io_error.h"
 #include "io/volume_loader.h"
-#include "renderer/brick_grid.h"
-#include "renderer/cpu_renderer.h"
-#include "renderer/focal_shape.h"
+#include "renderer/cpu/cpu_renderer.h"
+#include "renderer/features/brick_grid.h"
+#include "renderer/focal/focal_shape.h"
 #include "renderer/synthetic/analytic_volumes.h"
 
 namespace focal::cli {

@@ -16,8 +16,8 @@
 #include <vector>
 
 #include "io/preset_io.h"
-#include "renderer/feature_volumes.h"
-#include "renderer/volume.h"
+#include "renderer/core/volume.h"
+#include "renderer/features/feature_volumes.h"
 
 namespace focal::cli {
 

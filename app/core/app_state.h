@@ -14,8 +14,8 @@
 #include "app/core/render_service.h"
 #include "app/core/slice_view_math.h"
 #include "app/core/tf_edit.h"
-#include "renderer/slice_sampler.h"
-#include "renderer/volume.h"
+#include "renderer/core/volume.h"
+#include "renderer/sampling/slice_sampler.h"
 
 namespace focal::app {
 

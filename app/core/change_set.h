@@ -9,8 +9,8 @@
 #include <string_view>
 
 #include "app/core/render_service.h"
-#include "renderer/focal_shape.h"
-#include "renderer/transfer_function.h"
+#include "renderer/classify/transfer_function.h"
+#include "renderer/focal/focal_shape.h"
 
 namespace focal::app {
 

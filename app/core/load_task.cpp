@@ -1,5 +1,5 @@
 // LoadTask implementation (issue 6 item 4): one worker thread per load, results under a mutex,
-// cooperative cancel (renderer/progress.h); any loader exception becomes the error text, so a
+// cooperative cancel (renderer/core/progress.h); any loader exception becomes the error text, so a
 // failed load never crashes the UI. Phantom labels are rebuilt noise-free on the CT's grid.
 #include "app/core/load_task.h"
 

@@ -12,7 +12,7 @@
 
 #include "app/core/app_state.h"
 #include "io/volume_loader.h"
-#include "renderer/progress.h"
+#include "renderer/core/progress.h"
 
 namespace focal::app {
 

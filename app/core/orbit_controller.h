@@ -3,8 +3,8 @@
 // LPS world; yaw about +z (superior), pitch towards +z clamped to +-89.9 deg so `up` stays defined.
 #pragma once
 
-#include "renderer/camera.h"
-#include "renderer/math.h"
+#include "renderer/core/camera.h"
+#include "renderer/core/math.h"
 
 namespace focal::app {
 
@@ -24,7 +24,7 @@ struct OrbitPose {
     dvec3 forward() const;  // unit, eye -> target
     dvec3 up() const;       // unit, orthogonal to forward
     dvec3 right() const;    // unit, forward x up
-    // The renderer's camera for this pose (renderer/camera.h).
+    // The renderer's camera for this pose (renderer/core/camera.h).
     Camera toCamera() const;
     bool operator==(const OrbitPose&) const = default;
 };

@@ -12,8 +12,8 @@
 #include <cstdio>
 
 #include "app/core/change_set.h"
-#include "renderer/cpu_renderer.h"
-#include "renderer/image.h"
+#include "renderer/core/image.h"
+#include "renderer/cpu/cpu_renderer.h"
 #include "renderer/renderer.h"
 
 namespace focal::app {

@@ -13,16 +13,16 @@
 #include <thread>
 #include <vector>
 
-#include "renderer/brick_grid.h"
-#include "renderer/camera.h"
-#include "renderer/feature_volumes.h"
-#include "renderer/focal_footprint.h"
-#include "renderer/focal_shape.h"
-#include "renderer/frame_stats.h"
-#include "renderer/image.h"
-#include "renderer/render_settings.h"
-#include "renderer/transfer_function.h"
-#include "renderer/volume.h"
+#include "renderer/classify/transfer_function.h"
+#include "renderer/core/camera.h"
+#include "renderer/core/frame_stats.h"
+#include "renderer/core/image.h"
+#include "renderer/core/render_settings.h"
+#include "renderer/core/volume.h"
+#include "renderer/features/brick_grid.h"
+#include "renderer/features/feature_volumes.h"
+#include "renderer/focal/focal_footprint.h"
+#include "renderer/focal/focal_shape.h"
 
 namespace focal::app {
 

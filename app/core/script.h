@@ -9,7 +9,7 @@
 #include <string_view>
 #include <vector>
 
-#include "renderer/slice_sampler.h"
+#include "renderer/sampling/slice_sampler.h"
 
 namespace focal::app {
 

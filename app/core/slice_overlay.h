@@ -6,8 +6,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "renderer/focal_shape.h"
-#include "renderer/slice_sampler.h"
+#include "renderer/focal/focal_shape.h"
+#include "renderer/sampling/slice_sampler.h"
 
 namespace focal::app {
 

@@ -5,7 +5,7 @@
 
 #include <glm/vec2.hpp>
 
-#include "renderer/slice_sampler.h"
+#include "renderer/sampling/slice_sampler.h"
 
 namespace focal::app {
 

@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "renderer/math.h"
-#include "renderer/transfer_function.h"
-#include "renderer/volume.h"
+#include "renderer/classify/transfer_function.h"
+#include "renderer/core/math.h"
+#include "renderer/core/volume.h"
 
 namespace focal::app {
 

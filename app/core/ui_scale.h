@@ -6,7 +6,7 @@
 #include <optional>
 #include <string>
 
-#include "renderer/math.h"
+#include "renderer/core/math.h"
 
 namespace focal::app {
 

@@ -6,7 +6,7 @@
 #include <array>
 #include <string_view>
 
-#include "renderer/slice_sampler.h"
+#include "renderer/sampling/slice_sampler.h"
 
 namespace focal::app {
 

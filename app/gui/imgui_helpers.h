@@ -8,7 +8,7 @@
 #include <initializer_list>
 #include <string>
 
-#include "renderer/math.h"
+#include "renderer/core/math.h"
 
 namespace focal::app {
 

@@ -7,7 +7,7 @@
 
 #include "app/gui/imgui_helpers.h"
 #include "app/gui/panels.h"
-#include "renderer/focal_shape.h"
+#include "renderer/focal/focal_shape.h"
 
 namespace focal::app {
 
@@ -148,7 +148,7 @@ bool drawFocalPanel(AppState& state) {
         pose.rotation = rotationFromEulerDeg(euler);
         poseChanged = true;
     }
-    itemTooltip("Euler angles x, y, z in degrees: Rz * Ry * Rx (renderer/focal_shape.h).");
+    itemTooltip("Euler angles x, y, z in degrees: Rz * Ry * Rx (renderer/focal/focal_shape.h).");
     if (ImGui::Button("place at cursor")) {
         placeFocalAtCursor(state);
         pose = scene.focal.pose();

@@ -7,8 +7,8 @@
 #include <vector>
 
 #include "app/core/tf_edit.h"
-#include "renderer/slice_sampler.h"
-#include "renderer/transfer_function.h"
+#include "renderer/classify/transfer_function.h"
+#include "renderer/sampling/slice_sampler.h"
 
 namespace focal::app {
 

@@ -8,6 +8,7 @@
 
 #include "app/gui/imgui_helpers.h"
 #include "app/gui/panels.h"
+#include "renderer/focal/focal_framing.h"
 
 namespace focal::app {
 

@@ -1,5 +1,5 @@
 // 3D viewport overlays and camera input (issue 6 item 1). Projection of overlays through
-// focal::project (renderer/camera.h) with the viewport rect as the image, so overlays and the
+// focal::project (renderer/core/camera.h) with the viewport rect as the image, so overlays and the
 // rendered image agree to the pixel. Triad: world L/P/S axes (LPS) in the lower-left corner.
 #include "app/gui/viewport.h"
 
@@ -11,8 +11,8 @@
 #include <glm/gtc/quaternion.hpp>
 
 #include "app/gui/imgui_helpers.h"
-#include "renderer/camera.h"
-#include "renderer/focal_shape.h"
+#include "renderer/core/camera.h"
+#include "renderer/focal/focal_shape.h"
 
 namespace focal::app {
 

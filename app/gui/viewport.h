@@ -6,7 +6,7 @@
 #include "app/core/app_state.h"
 #include "app/gui/gl_texture.h"
 #include "app/gui/slice_view.h"
-#include "renderer/frame_stats.h"
+#include "renderer/core/frame_stats.h"
 
 namespace focal::app {
 

@@ -4,7 +4,7 @@
 // to int16.
 #pragma once
 
-#include "renderer/volume.h"
+#include "renderer/core/volume.h"
 
 namespace focal::synthetic {
 

@@ -13,7 +13,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "renderer/hash.h"
+#include "renderer/core/hash.h"
 #include "renderer/synthetic/analytic_volumes.h"
 
 namespace focal::synthetic {

@@ -5,7 +5,7 @@
 
 #include <cstdint>
 
-#include "renderer/volume.h"
+#include "renderer/core/volume.h"
 
 namespace focal::synthetic {
 

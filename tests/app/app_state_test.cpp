@@ -11,7 +11,7 @@
 #include "app/core/load_task.h"
 #include "app/core/ui_scale.h"
 #include "io/volume_loader.h"
-#include "renderer/slice_sampler.h"
+#include "renderer/sampling/slice_sampler.h"
 #include "renderer/synthetic/analytic_volumes.h"
 #include "tests/test_util.h"
 

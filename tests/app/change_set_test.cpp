@@ -9,8 +9,8 @@
 #include <functional>
 #include <thread>
 
-#include "renderer/cpu_renderer.h"
-#include "renderer/image.h"
+#include "renderer/core/image.h"
+#include "renderer/cpu/cpu_renderer.h"
 #include "renderer/synthetic/phantom.h"
 
 namespace focal::app {

@@ -7,7 +7,7 @@
 
 #include "app/core/app_state.h"
 #include "app/core/slice_overlay.h"
-#include "renderer/camera.h"
+#include "renderer/core/camera.h"
 #include "renderer/synthetic/analytic_volumes.h"
 
 namespace focal::app {

@@ -1,12 +1,13 @@
 // Camera controller math (issue 6 tests): orbit keeps distance and target, standard views look
 // from the named patient side, pan keeps the grabbed point under the mouse (checked through
-// renderer/camera.h's project), zoom is geometric, pitch never reaches the pole.
+// renderer/core/camera.h's project), zoom is geometric, pitch never reaches the pole.
 #include "app/core/orbit_controller.h"
 
 #include <gtest/gtest.h>
 
-#include "renderer/camera.h"
-#include "renderer/focal_shape.h"
+#include "renderer/core/camera.h"
+#include "renderer/focal/focal_framing.h"
+#include "renderer/focal/focal_shape.h"
 
 namespace focal::app {
 namespace {

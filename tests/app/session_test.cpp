@@ -19,7 +19,7 @@
 #include "io/image_io.h"
 #include "io/preset_io.h"
 #include "io/volume_loader.h"
-#include "renderer/cpu_renderer.h"
+#include "renderer/cpu/cpu_renderer.h"
 #include "tests/app/full_frame.h"
 #include "tests/test_util.h"
 

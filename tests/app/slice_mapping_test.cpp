@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "app/core/slice_view_math.h"
-#include "renderer/slice_sampler.h"
+#include "renderer/sampling/slice_sampler.h"
 #include "renderer/synthetic/analytic_volumes.h"
 #include "renderer/synthetic/phantom.h"
 

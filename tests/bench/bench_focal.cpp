@@ -15,10 +15,10 @@
 #include <vector>
 
 #include "io/volume_loader.h"
-#include "renderer/brick_grid.h"
-#include "renderer/cpu_renderer.h"
-#include "renderer/feature_volumes.h"
-#include "renderer/focal_footprint.h"
+#include "renderer/cpu/cpu_renderer.h"
+#include "renderer/features/brick_grid.h"
+#include "renderer/features/feature_volumes.h"
+#include "renderer/focal/focal_footprint.h"
 #include "renderer/synthetic/phantom.h"
 
 namespace {

@@ -6,8 +6,8 @@
 #include <random>
 #include <vector>
 
-#include "renderer/image_metrics.h"
-#include "renderer/transfer_function.h"
+#include "renderer/classify/transfer_function.h"
+#include "renderer/eval/image_metrics.h"
 
 namespace {
 

@@ -13,8 +13,8 @@
 #include <thread>
 
 #include "io/volume_loader.h"
-#include "renderer/brick_grid.h"
-#include "renderer/feature_volumes.h"
+#include "renderer/features/brick_grid.h"
+#include "renderer/features/feature_volumes.h"
 #include "renderer/synthetic/phantom.h"
 
 namespace {

@@ -7,7 +7,7 @@
 #include <random>
 #include <vector>
 
-#include "renderer/focal_shape.h"
+#include "renderer/focal/focal_shape.h"
 #include "renderer/synthetic/phantom.h"
 
 namespace {

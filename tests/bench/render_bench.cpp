@@ -13,10 +13,10 @@
 
 #include "io/preset_io.h"
 #include "io/volume_loader.h"
-#include "renderer/brick_grid.h"
-#include "renderer/cpu_renderer.h"
-#include "renderer/feature_volumes.h"
-#include "renderer/image_metrics.h"
+#include "renderer/cpu/cpu_renderer.h"
+#include "renderer/eval/image_metrics.h"
+#include "renderer/features/brick_grid.h"
+#include "renderer/features/feature_volumes.h"
 #include "renderer/synthetic/phantom.h"
 
 namespace {

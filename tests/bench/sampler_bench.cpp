@@ -1,5 +1,5 @@
-// Benchmarks: what one call of the chunk sampler costs (renderer/simd/chunk_sampler.h, METHOD §1,
-// §3), by run length, with the hard boundary mask and the silhouette (`boundary` context) or
+// Benchmarks: what one call of the chunk sampler costs (renderer/sampling/chunk_sampler.h, METHOD
+// §1, §3), by run length, with the hard boundary mask and the silhouette (`boundary` context) or
 // without
 // (`dvr`), and what the AVX-512 gathers it is built on cost on this CPU. The phantom, one oblique
 // ray.
@@ -11,11 +11,11 @@
 #include <utility>
 #include <vector>
 
-#include "renderer/feature_volumes.h"
+#include "renderer/classify/transfer_function.h"
+#include "renderer/features/feature_volumes.h"
 #include "renderer/renderer.h"
-#include "renderer/simd/chunk_sampler.h"
+#include "renderer/sampling/chunk_sampler.h"
 #include "renderer/synthetic/phantom.h"
-#include "renderer/transfer_function.h"
 
 #if defined(__x86_64__)
 #include <immintrin.h>

@@ -9,8 +9,8 @@
 #include <cstring>
 
 #include "io/volume_loader.h"
-#include "renderer/brick_grid.h"
-#include "renderer/feature_volumes.h"
+#include "renderer/features/brick_grid.h"
+#include "renderer/features/feature_volumes.h"
 #include "tests/test_util.h"
 
 namespace focal::test {

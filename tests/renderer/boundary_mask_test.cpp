@@ -1,7 +1,7 @@
 // Boundary mask: a ramp is empty; spheres (sharp/blurred, iso/aniso) lie on the radius without
 // holes and no mask voxel has a mask voxel at v +- u; tau, exact percentile and hysteresis; phantom
 // vs labels. METHOD §2, §8. "Within one voxel" = within the 3x3x3 (index) neighbourhood.
-#include "renderer/boundary_mask.h"
+#include "renderer/features/boundary_mask.h"
 
 #include <gtest/gtest.h>
 
@@ -9,8 +9,8 @@
 #include <cmath>
 #include <random>
 
-#include "renderer/feature_volumes.h"
-#include "renderer/gradient.h"
+#include "renderer/features/feature_volumes.h"
+#include "renderer/features/gradient.h"
 #include "renderer/synthetic/analytic_volumes.h"
 #include "renderer/synthetic/phantom.h"
 

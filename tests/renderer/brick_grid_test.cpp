@@ -1,13 +1,13 @@
 // BrickGrid: per-brick range / max |g| / any-mask equal brute force over the one-voxel apron, cover
 // every trilinear sample in the brick; the DDA yields consecutive spans covering [tIn, tOut)
 // exactly. METHOD §7. Random rays are seeded (std::mt19937) so failures reproduce.
-#include "renderer/brick_grid.h"
+#include "renderer/features/brick_grid.h"
 
 #include <gtest/gtest.h>
 
 #include <random>
 
-#include "renderer/feature_volumes.h"
+#include "renderer/features/feature_volumes.h"
 #include "renderer/synthetic/analytic_volumes.h"
 #include "renderer/synthetic/phantom.h"
 

@@ -7,8 +7,9 @@
 #include <random>
 #include <string>
 
-#include "renderer/camera.h"
-#include "renderer/focal_shape.h"
+#include "renderer/core/camera.h"
+#include "renderer/focal/focal_framing.h"
+#include "renderer/focal/focal_shape.h"
 
 namespace focal {
 namespace {

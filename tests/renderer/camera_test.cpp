@@ -1,7 +1,7 @@
 // Camera tests: rays through pixel centres (|d| = 1, t from eye / near plane), project() as the
 // inverse of generateRay, the orbit/dolly/zoom/pan helpers and the anchor / fit placements.
 // METHOD §1. Tolerances: 1e-9 in double, 1e-5 for float rays built from the same double frame.
-#include "renderer/camera.h"
+#include "renderer/core/camera.h"
 
 #include <gtest/gtest.h>
 

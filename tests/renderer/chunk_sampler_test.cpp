@@ -2,7 +2,7 @@
 // bit: positions, trilinear values, candidates, the LUT classification and the hard-mask test,
 // packed runs, on random rays through int16 volumes with borders and clamping; the log2/exp2
 // series' accuracy.
-#include "renderer/simd/chunk_sampler.h"
+#include "renderer/sampling/chunk_sampler.h"
 
 #include <gtest/gtest.h>
 
@@ -12,9 +12,9 @@
 #include <random>
 #include <vector>
 
-#include "renderer/compositing.h"
-#include "renderer/feature_volumes.h"
-#include "renderer/modes/segment_context.h"
+#include "renderer/classify/compositing.h"
+#include "renderer/features/feature_volumes.h"
+#include "renderer/integrate/segment_context.h"
 #include "renderer/synthetic/phantom.h"
 
 namespace focal {

@@ -1,14 +1,14 @@
 // Compositing and shading (METHOD §3, §4): the invariant 0 <= C <= 1 - T <= 1 under random
 // samples, the step correction's invariance under cell splitting, and Eq. 2 checked by hand
 // (including |g| = 0, |g^.V| rounding above 1, and the two-sided headlight).
-#include "renderer/compositing.h"
+#include "renderer/classify/compositing.h"
 
 #include <gtest/gtest.h>
 
 #include <random>
 
-#include "renderer/shading.h"
-#include "renderer/transfer_function.h"
+#include "renderer/classify/shading.h"
+#include "renderer/classify/transfer_function.h"
 
 namespace focal {
 namespace {

@@ -2,7 +2,7 @@
 // threads identical bytes, cancellation. METHOD §0 (clamped trilinear), §2, §7 (build only once).
 // Quantisation bound: |g_stored - g| <= scale/2 (+ float rounding) per component, scale =
 // max|g|/32767.
-#include "renderer/feature_volumes.h"
+#include "renderer/features/feature_volumes.h"
 
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
@@ -11,8 +11,8 @@
 #include <cstring>
 #include <thread>
 
-#include "renderer/brick_grid.h"
-#include "renderer/gradient.h"
+#include "renderer/features/brick_grid.h"
+#include "renderer/features/gradient.h"
 #include "renderer/synthetic/analytic_volumes.h"
 #include "renderer/synthetic/phantom.h"
 

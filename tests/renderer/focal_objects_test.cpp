@@ -6,6 +6,7 @@
 #include <cmath>
 #include <vector>
 
+#include "renderer/focal/focal_framing.h"
 #include "renderer/synthetic/phantom.h"
 #include "tests/renderer/render_scene.h"
 

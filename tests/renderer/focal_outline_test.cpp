@@ -8,7 +8,7 @@
 #include <random>
 #include <vector>
 
-#include "renderer/focal_footprint.h"
+#include "renderer/focal/focal_footprint.h"
 #include "renderer/synthetic/phantom.h"
 #include "tests/renderer/render_scene.h"
 

@@ -1,7 +1,7 @@
 // Focal shapes (METHOD §6): exact intervals against brute-force containment on seeded random
 // rays, degenerate rays (parallel, grazing, on a face, inside), zero/huge sizes, rotations,
 // Euler round trips and conservative screen bounds. Tolerances are relative to the shape size.
-#include "renderer/focal_shape.h"
+#include "renderer/focal/focal_shape.h"
 
 #include <gtest/gtest.h>
 

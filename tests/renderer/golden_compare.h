@@ -12,7 +12,7 @@
 #include <string>
 
 #include "io/image_io.h"
-#include "renderer/image.h"
+#include "renderer/core/image.h"
 
 namespace focal::test {
 

@@ -8,7 +8,7 @@
 
 #include "io/image_io.h"
 #include "io/preset_io.h"
-#include "renderer/image_metrics.h"
+#include "renderer/eval/image_metrics.h"
 #include "renderer/synthetic/phantom.h"
 #include "tests/renderer/golden_compare.h"
 #include "tests/renderer/render_scene.h"

@@ -2,7 +2,7 @@
 // border voxels included), the 27 impulse-response weights of each operator, Gaussian smoothing,
 // hostile input. METHOD §2, §8. Tolerance |g - a| <= 1e-5 |a| + 1e-6 as METHOD states; impulse
 // weights to 1e-7.
-#include "renderer/gradient.h"
+#include "renderer/features/gradient.h"
 
 #include <gtest/gtest.h>
 
@@ -10,7 +10,7 @@
 #include <limits>
 #include <numeric>
 
-#include "renderer/smoothing.h"
+#include "renderer/features/smoothing.h"
 #include "renderer/synthetic/analytic_volumes.h"
 
 namespace focal {

@@ -1,7 +1,7 @@
 // Image and metric tests (METHOD §4): hand-computed RMSE / max / PSNR / alpha error on tiny
 // images with the background excluded, SSIM(x, x) = 1, SSIM of a known pair against values
 // worked out independently (constant images: closed form), and toRgba8 compositing.
-#include "renderer/image_metrics.h"
+#include "renderer/eval/image_metrics.h"
 
 #include <gtest/gtest.h>
 

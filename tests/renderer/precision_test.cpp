@@ -19,8 +19,8 @@
 
 #include "app/cli/preset_scene.h"
 #include "io/preset_io.h"
-#include "renderer/cpu_renderer.h"
-#include "renderer/image_metrics.h"
+#include "renderer/cpu/cpu_renderer.h"
+#include "renderer/eval/image_metrics.h"
 #include "renderer/synthetic/phantom.h"
 #include "tests/renderer/render_scene.h"
 #include "tests/test_util.h"

@@ -1,13 +1,13 @@
 // The per-ray lattice of METHOD §1: tau_k from the integer k, cells that tile [a, b) exactly with
 // lengths in (0, h], midpoints inside their cells, and a lattice that does not depend on how the
 // ray is split into segments (so segments and skipping never move a sample).
-#include "renderer/ray_lattice.h"
+#include "renderer/sampling/ray_lattice.h"
 
 #include <gtest/gtest.h>
 
 #include <random>
 
-#include "renderer/segments.h"
+#include "renderer/focal/segments.h"
 
 namespace focal {
 namespace {

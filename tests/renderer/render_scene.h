@@ -6,16 +6,16 @@
 #include <cstring>
 #include <memory>
 
-#include "renderer/brick_grid.h"
-#include "renderer/camera.h"
-#include "renderer/cpu_renderer.h"
-#include "renderer/feature_volumes.h"
-#include "renderer/image.h"
+#include "renderer/classify/transfer_function.h"
+#include "renderer/core/camera.h"
+#include "renderer/core/image.h"
+#include "renderer/core/render_settings.h"
+#include "renderer/core/volume.h"
+#include "renderer/cpu/cpu_renderer.h"
+#include "renderer/features/brick_grid.h"
+#include "renderer/features/feature_volumes.h"
 #include "renderer/render_inputs.h"
-#include "renderer/render_settings.h"
 #include "renderer/synthetic/phantom.h"
-#include "renderer/transfer_function.h"
-#include "renderer/volume.h"
 
 namespace focal::test {
 

@@ -9,7 +9,7 @@
 #include <limits>
 #include <vector>
 
-#include "renderer/simd/chunk_sampler.h"
+#include "renderer/sampling/chunk_sampler.h"
 #include "renderer/synthetic/analytic_volumes.h"
 #include "renderer/synthetic/phantom.h"
 #include "tests/renderer/render_scene.h"

@@ -1,7 +1,7 @@
 // TransferFunction tests: exact evaluation (anchor TF by hand), objects (hard/soft edges, enabled,
 // disabled, labels, outside setting), the LUT's exact zeros and accuracy, positive ranges from the
 // control points, the step correction and validation. METHOD §3.
-#include "renderer/transfer_function.h"
+#include "renderer/classify/transfer_function.h"
 
 #include <gtest/gtest.h>
 

@@ -1,5 +1,5 @@
 // Volume: geometry round trips and trilinear sampling exactness (METHOD §0).
-#include "renderer/volume.h"
+#include "renderer/core/volume.h"
 
 #include <gtest/gtest.h>
 

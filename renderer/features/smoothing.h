@@ -1,0 +1,64 @@
+// Separable Gaussian pre-smoothing of a volume for feature extraction (gradient, mask, silhouette).
+// METHOD §2: scale sigma in mm, per-axis sigma_i = sigma / s_i voxels, 0 = off.
+// Choices: kernel radius ceil(3 sigma_i), weights normalised to sum 1, clamp-to-edge borders, axes
+// with sigma_i < 0.05 voxel are left alone; non-finite inputs are replaced first (see
+// featureInput).
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <cstddef>
+#include <cstdint>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "renderer/core/progress.h"
+#include "renderer/core/volume.h"
+
+namespace focal {
+
+// Normalised 1-D Gaussian taps for sigma in voxels: size 2r + 1, r = ceil(3 sigma); {1} when tiny.
+std::vector<float> gaussianKernel(double sigmaVoxels);
+
+// The field feature extraction reads: a float copy of the volume with non-finite voxels replaced
+// (NaN -> min, +Inf -> max, -Inf -> min of the finite values) and values clamped to +-1e18, or an
+// empty vector when the voxels can be read directly (int16, or float that is already clean).
+std::vector<float> sanitisedFeatureInput(const Volume& volume);
+
+// Smooths `input` (float, or the volume's voxels when input is empty) with sigmaMm; returns the
+// smoothed float field. Parallel (TBB) and deterministic; progress fraction runs over [f0, f1].
+std::vector<float> gaussianSmooth(const Volume& volume, const std::vector<float>& input,
+                                  double sigmaMm, const ProgressCallback& progress = {},
+                                  double f0 = 0.0, double f1 = 1.0);
+
+namespace detail {
+
+// Progress and cancellation for a parallel stage: workers call advance() (thread-safe); the user's
+// callback is called serialised (try-lock) at most every 20 ms, from whichever thread gets there.
+// A false return sets cancelled(); workers stop at their next check and finish() throws Cancelled,
+// so no exception crosses a TBB task boundary.
+class StageProgress {
+public:
+    StageProgress(const ProgressCallback& callback, std::string stage, double f0, double f1,
+                  std::size_t totalUnits);
+    bool cancelled() const { return m_cancelled.load(std::memory_order_relaxed); }
+    void advance(std::size_t units);
+    void finish();  // throws Cancelled when cancelled, else reports the stage's end fraction
+
+private:
+    const ProgressCallback& m_callback;
+    std::string m_stage;
+    double m_f0;
+    double m_f1;
+    std::size_t m_total;
+    std::atomic<std::size_t> m_done{0};
+    std::atomic<bool> m_cancelled{false};
+    std::atomic<std::int64_t> m_lastNs{0};
+    std::mutex m_callMutex;
+    double m_reported = 0.0;  // guarded by m_callMutex
+    std::chrono::steady_clock::time_point m_start = std::chrono::steady_clock::now();
+};
+
+}  // namespace detail
+}  // namespace focal

@@ -6,6 +6,8 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "renderer/core/trilinear.h"
+
 namespace focal {
 namespace {
 
@@ -149,29 +151,19 @@ float Volume::valueClamped(int i, int j, int k) const {
 
 namespace {
 
+template <typename T, typename V>
+T trilinear(const V* data, const ivec3& n, const glm::vec<3, T>& index) {
+    const std::ptrdiff_t stride[3] = {1, n.x, static_cast<std::ptrdiff_t>(n.x) * n.y};
+    const TrilinearCorners<T> k = trilinearCorners(index, n, stride);
+    const V* base = data + k.base;
+    return trilinearBlend(k, [base](std::ptrdiff_t o) { return static_cast<T>(base[o]); });
+}
+
 template <typename T>
 T trilinear(const Volume& vol, const glm::vec<3, T>& index) {
-    const ivec3 n = vol.dims();
-    int i0[3];
-    int i1[3];
-    T frac[3];
-    for (int a = 0; a < 3; ++a) {
-        // NaN coordinates clamp to 0 (fmax/fmin drop NaN), so no NaN index reaches the grid.
-        const T hiA = static_cast<T>(n[a] - 1);
-        const T x = std::fmin(std::fmax(index[a], T(0)), hiA);
-        const T fl = std::floor(x);
-        i0[a] = static_cast<int>(fl);
-        i1[a] = std::min(i0[a] + 1, n[a] - 1);
-        frac[a] = x - fl;
-    }
-    auto f = [&](int i, int j, int k) { return static_cast<T>(vol.value(i, j, k)); };
-    const T c00 = lerp(f(i0[0], i0[1], i0[2]), f(i1[0], i0[1], i0[2]), frac[0]);
-    const T c10 = lerp(f(i0[0], i1[1], i0[2]), f(i1[0], i1[1], i0[2]), frac[0]);
-    const T c01 = lerp(f(i0[0], i0[1], i1[2]), f(i1[0], i0[1], i1[2]), frac[0]);
-    const T c11 = lerp(f(i0[0], i1[1], i1[2]), f(i1[0], i1[1], i1[2]), frac[0]);
-    const T c0 = lerp(c00, c10, frac[1]);
-    const T c1 = lerp(c01, c11, frac[1]);
-    return lerp(c0, c1, frac[2]);
+    return vol.voxelType() == VoxelType::Int16
+               ? trilinear(vol.int16Voxels().data(), vol.dims(), index)
+               : trilinear(vol.floatVoxels().data(), vol.dims(), index);
 }
 
 }  // namespace

@@ -18,6 +18,7 @@
 
 #include "renderer/core/math.h"
 #include "renderer/core/progress.h"
+#include "renderer/core/trilinear.h"
 #include "renderer/core/volume.h"
 
 namespace focal {
@@ -140,12 +141,10 @@ public:
     }
     // Trilinear (nested lerp) of the voxel gradients at index-space point p.
     vec3 gradientAt(const vec3& p) const {
-        const Corners c = corners(p);
-        vec3 v[8];
-        for (int n = 0; n < 8; ++n) {
-            v[n] = gradientAtLinear(c.index[n]);
-        }
-        return blend(c, v);
+        const TrilinearCorners<float> k = corners(p);
+        return trilinearBlend(k, [this, &k](std::ptrdiff_t o) {
+            return gradientAtLinear(static_cast<std::size_t>(k.base + o));
+        });
     }
 
     // --- |g|, value/mm ---
@@ -177,54 +176,22 @@ public:
     std::size_t memoryBytes() const;  // bytes held by the parts
 
 private:
-    struct Corners {
-        std::size_t index[8];  // (x0y0z0, x1y0z0, x0y1z0, x1y1z0, x0y0z1, ...)
-        float tx, ty, tz;
-    };
     static int nearest(float x, int n) {
         // !(x >= 0) also catches NaN
         const float c = !(x >= 0.0f) ? 0.0f : std::min(x, static_cast<float>(n - 1));
         return static_cast<int>(c + 0.5f);
     }
-    static void axis(float x, int n, int& i0, int& i1, float& t) {
-        const float c = !(x >= 0.0f) ? 0.0f : std::min(x, static_cast<float>(n - 1));
-        i0 = static_cast<int>(c);
-        i1 = std::min(i0 + 1, n - 1);
-        t = c - static_cast<float>(i0);
-    }
-    Corners corners(const vec3& p) const {
-        int x0, x1, y0, y1, z0, z1;
-        Corners c{};
-        axis(p.x, m_dims.x, x0, x1, c.tx);
-        axis(p.y, m_dims.y, y0, y1, c.ty);
-        axis(p.z, m_dims.z, z0, z1, c.tz);
-        c.index[0] = linearIndex(x0, y0, z0);
-        c.index[1] = linearIndex(x1, y0, z0);
-        c.index[2] = linearIndex(x0, y1, z0);
-        c.index[3] = linearIndex(x1, y1, z0);
-        c.index[4] = linearIndex(x0, y0, z1);
-        c.index[5] = linearIndex(x1, y0, z1);
-        c.index[6] = linearIndex(x0, y1, z1);
-        c.index[7] = linearIndex(x1, y1, z1);
-        return c;
-    }
-    template <typename V>
-    static V blend(const Corners& c, const V* v) {
-        const V a = lerp(lerp(v[0], v[1], V(c.tx)), lerp(v[2], v[3], V(c.tx)), V(c.ty));
-        const V b = lerp(lerp(v[4], v[5], V(c.tx)), lerp(v[6], v[7], V(c.tx)), V(c.ty));
-        return lerp(a, b, V(c.tz));
+    TrilinearCorners<float> corners(const vec3& p) const {
+        const std::ptrdiff_t stride[3] = {1, m_dims.x,
+                                          static_cast<std::ptrdiff_t>(m_dims.x) * m_dims.y};
+        return trilinearCorners(p, m_dims, stride);
     }
     template <typename T>
     float trilinear(const T* data, const vec3& p) const {
-        const Corners c = corners(p);
-        float v[8];
-        for (int n = 0; n < 8; ++n) {
-            v[n] = static_cast<float>(data[c.index[n]]);
-        }
-        return blend(c, v);
+        const TrilinearCorners<float> k = corners(p);
+        const T* b = data + k.base;
+        return trilinearBlend(k, [b](std::ptrdiff_t o) { return static_cast<float>(b[o]); });
     }
-    static vec3 lerp(const vec3& a, const vec3& b, const vec3& t) { return a + t * (b - a); }
-    static float lerp(float a, float b, float t) { return a + t * (b - a); }
 
     FeatureSettings m_settings;
     ivec3 m_dims{0};

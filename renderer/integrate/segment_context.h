@@ -17,6 +17,7 @@
 #include "renderer/core/frame_stats.h"
 #include "renderer/core/math.h"
 #include "renderer/core/render_settings.h"
+#include "renderer/core/trilinear.h"
 #include "renderer/core/volume.h"
 #include "renderer/features/brick_grid.h"
 #include "renderer/features/feature_volumes.h"
@@ -31,8 +32,8 @@ using Vec3 = glm::vec<3, T>;
 template <typename T>
 using Vec4 = glm::vec<4, T>;
 
-// f(x) of METHOD §0 on raw voxels: clamp to [0, n-1], nested lerp x, then y, then z, exactly as
-// Volume::sample does (tests compare the two bit for bit). No allocation, no virtual call.
+// f(x) of METHOD §0 on raw voxels through core/trilinear.h, as Volume::sample (tests compare the
+// two bit for bit). No allocation, no virtual call.
 template <typename V, typename T>
 struct VoxelSampler {
     const V* data = nullptr;
@@ -54,31 +55,11 @@ struct VoxelSampler {
         return s;
     }
 
-    static void axis(T x, T hi, int n, std::ptrdiff_t stride, std::ptrdiff_t& base, T& f,
-                     std::ptrdiff_t& d) {
-        const T c = clampOrLo(x, T(0), hi);  // NaN -> 0, as Volume::sample
-        const T fl = std::floor(c);
-        const int i = static_cast<int>(fl);
-        f = c - fl;
-        base += static_cast<std::ptrdiff_t>(i) * stride;
-        d = i + 1 < n ? stride : 0;
-    }
-
     T operator()(const Vec3<T>& p) const {
-        std::ptrdiff_t base = 0, dx, dy, dz;
-        T fx, fy, fz;
-        axis(p.x, hx, nx, 1, base, fx, dx);
-        axis(p.y, hy, ny, sy, base, fy, dy);
-        axis(p.z, hz, nz, sz, base, fz, dz);
-        const V* b = data + base;
-        auto at = [b](std::ptrdiff_t o) { return static_cast<T>(b[o]); };
-        const T c00 = lerp(at(0), at(dx), fx);
-        const T c10 = lerp(at(dy), at(dx + dy), fx);
-        const T c01 = lerp(at(dz), at(dx + dz), fx);
-        const T c11 = lerp(at(dy + dz), at(dx + dy + dz), fx);
-        const T c0 = lerp(c00, c10, fy);
-        const T c1 = lerp(c01, c11, fy);
-        return lerp(c0, c1, fz);
+        const std::ptrdiff_t stride[3] = {1, sy, sz};
+        const TrilinearCorners<T> k = trilinearCorners(p, ivec3(nx, ny, nz), stride);
+        const V* b = data + k.base;
+        return trilinearBlend(k, [b](std::ptrdiff_t o) { return static_cast<T>(b[o]); });
     }
 };
 

@@ -11,6 +11,7 @@
 
 #include "renderer/classify/compositing.h"
 #include "renderer/classify/shading.h"
+#include "renderer/core/trilinear.h"
 
 #if defined(__x86_64__) && defined(__GNUC__)
 // GCC 12's AVX-512 headers start some intrinsics from _mm512_undefined_*(), which -Wuninitialized
@@ -28,43 +29,17 @@ inline float clampOrZero(float x, float hi) {
     return !(x >= 0.0f) ? 0.0f : (x > hi ? hi : x);
 }
 
-inline float lerpF(float a, float b, float t) {
-    return a + t * (b - a);
-}
-
-// The trilinear sampler's corners at p (clamp, floor, fraction, x/y/z neighbour offsets), as
-// VoxelSampler::axis; shared by the value and the gradient.
-struct Corners {
-    std::ptrdiff_t base = 0;
-    std::ptrdiff_t d[3];
-    float f[3];
-};
+// The trilinear sampler's corners at p, shared by the value and the gradient (core/trilinear.h).
+using Corners = TrilinearCorners<float>;
 
 inline Corners cornersScalar(const ChunkRay& r, const float p[3]) {
-    const float hi[3] = {r.hx, r.hy, r.hz};
-    const int n[3] = {r.nx, r.ny, r.nz};
     const std::ptrdiff_t stride[3] = {1, r.sy, r.sz};
-    Corners k;
-    for (int a = 0; a < 3; ++a) {
-        const float c = clampOrZero(p[a], hi[a]);
-        const float fl = std::floor(c);
-        const int ic = static_cast<int>(fl);
-        k.f[a] = c - fl;
-        k.base += static_cast<std::ptrdiff_t>(ic) * stride[a];
-        k.d[a] = ic + 1 < n[a] ? stride[a] : 0;
-    }
-    return k;
+    return trilinearCorners(vec3(p[0], p[1], p[2]), ivec3(r.nx, r.ny, r.nz), stride);
 }
 
-// Nested lerps x, then y, then z of at(offset from base), in VoxelSampler's order.
 template <typename At>
 inline float trilinearScalar(const Corners& k, At at) {
-    const std::ptrdiff_t* d = k.d;
-    const float c00 = lerpF(at(0), at(d[0]), k.f[0]);
-    const float c10 = lerpF(at(d[1]), at(d[0] + d[1]), k.f[0]);
-    const float c01 = lerpF(at(d[2]), at(d[0] + d[2]), k.f[0]);
-    const float c11 = lerpF(at(d[1] + d[2]), at(d[0] + d[1] + d[2]), k.f[0]);
-    return lerpF(lerpF(c00, c10, k.f[1]), lerpF(c01, c11, k.f[1]), k.f[2]);
+    return trilinearBlend(k, at);
 }
 
 // TfLut::lookup and the cell loop's opacity, lane i; Mixed cells are flagged, not evaluated.

@@ -17,6 +17,7 @@ option(FOCAL_SANITIZE "Build with AddressSanitizer + UBSan" OFF)
 option(FOCAL_BUILD_TESTS "Build the tests" ON)
 option(FOCAL_BUILD_BENCH "Build the Google Benchmark targets" ON)
 option(FOCAL_BUILD_GUI "Build the ImGui/GLFW workbench" ON)
+option(FOCAL_BUILD_GL "Build the OpenGL backend (renderer/gl, EGL through libepoxy)" ON)
 set(FOCAL_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" CACHE PATH
     "Real CT volumes used by the data tests (skipped when absent)")
 

@@ -19,5 +19,6 @@ scripts/setup.sh build-asan Debug -DFOCAL_SANITIZE=ON -DFOCAL_BUILD_BENCH=OFF -D
 phase "ASan + UBSan build"
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+export LSAN_OPTIONS=suppressions=$PWD/scripts/lsan-mesa.supp:print_suppressions=0
 (cd build-asan && ctest --output-on-failure --parallel "$jobs" --timeout 900 -LE gui)
 phase "tests (ASan + UBSan, all labels but gui)"

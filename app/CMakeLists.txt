@@ -18,9 +18,14 @@ add_library(focal_cli STATIC
     cli/stress_command.cpp
     cli/bench_report.cpp
     cli/bench_command.cpp
+    cli/backend.cpp
 )
 target_include_directories(focal_cli PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(focal_cli PUBLIC focal_io focal_renderer CLI11::CLI11 PRIVATE focal_warnings)
+if(FOCAL_BUILD_GL)
+    target_link_libraries(focal_cli PUBLIC focal_renderer_gl)
+    target_compile_definitions(focal_cli PRIVATE FOCAL_HAVE_GL)
+endif()
 
 # focal_app_core: the workbench's testable logic (AppState, undo, camera controller, slice <-> world,
 # scripts, background loading); no ImGui or GL. focal_gui: the ImGui/GLFW/GL workbench itself.

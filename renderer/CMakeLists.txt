@@ -36,6 +36,9 @@ focal_renderer_module(focal_renderer_api focal_renderer_core focal_renderer_feat
                       focal_renderer_classify focal_renderer_focal focal_renderer_cache)
 
 add_subdirectory(cpu)
+if(FOCAL_BUILD_GL)
+    add_subdirectory(gl)
+endif()
 
 add_library(focal_renderer INTERFACE)
 target_link_libraries(focal_renderer INTERFACE focal_renderer_cpu focal_renderer_eval

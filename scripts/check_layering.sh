@@ -17,7 +17,7 @@ declare -A allowed=(
     [synthetic]="core"
     [api]="core features classify focal cache"
     [cpu]="api core features classify focal sampling cache integrate"
-    [gl]="api core features classify focal sampling cache"
+    [gl]="api core features classify focal sampling cache cpu"
 )
 bad=0
 report() { echo "layering: $1" >&2; bad=1; }

@@ -57,4 +57,8 @@ VolumePtr resolveSessionLabels(const std::string& labelsOption, const std::strin
                                const std::string& volumePath, const Volume& volume,
                                std::vector<std::string>& warnings);
 
+// JSON text of a number (%.9g; null for NaN and infinities) and of a string (quoted, escaped).
+std::string jsonNumber(double v);
+std::string jsonString(const std::string& s);
+
 }  // namespace focal::cli

@@ -52,6 +52,7 @@ struct RenderOptions {
     bool reference = false;
     int repeat = 1;
     int threads = 0;
+    std::string backend = "auto";  // auto | cpu | gl (app/cli/backend.h)
 };
 
 struct CompareOptions {

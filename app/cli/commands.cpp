@@ -84,6 +84,8 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
                     "label volume for label objects (the CT's grid), or `phantom` for the built-in "
                     "phantom's; default: the sidecar's session.label_volume");
     cmd->add_option("--repeat", opts->repeat, "render N frames, report the median frame_ms");
+    cmd->add_option("--backend", opts->backend,
+                    "auto (GL on a hardware GPU, else CPU), cpu, or gl (software GL included)");
     cmd->add_option("--threads", opts->threads, "limit the TBB worker threads (0: all cores)");
     cmd->callback([opts, &exitCode]() { exitCode = runRender(*opts); });
 }

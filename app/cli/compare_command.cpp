@@ -28,32 +28,6 @@
 namespace focal::cli {
 namespace {
 
-std::string jsonNumber(double v) {
-    if (!std::isfinite(v)) {
-        return "null";  // PSNR of identical images is +inf
-    }
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%.9g", v);
-    return buf;
-}
-
-std::string jsonString(const std::string& s) {
-    std::string out = "\"";
-    for (char c : s) {
-        if (c == '"' || c == '\\') {
-            out += '\\';
-            out += c;
-        } else if (static_cast<unsigned char>(c) < 0x20) {
-            char buf[8];
-            std::snprintf(buf, sizeof buf, "\\u%04x", static_cast<unsigned>(c));
-            out += buf;
-        } else {
-            out += c;
-        }
-    }
-    return out + "\"";
-}
-
 struct Rendered {
     io::Preset preset;
     Image image;

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "app/cli/backend.h"
 #include "app/cli/cli_common.h"
 #include "app/cli/command_options.h"
 #include "app/cli/preset_scene.h"
@@ -26,15 +27,6 @@ namespace {
 
 double msSince(std::chrono::steady_clock::time_point t0) {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
-
-std::string jsonNumber(double v) {
-    if (!std::isfinite(v)) {
-        return "null";
-    }
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%.6g", v);
-    return buf;
 }
 
 void parseSize(const std::string& s, int& w, int& h) {
@@ -114,14 +106,21 @@ int runRender(const RenderOptions& o) {
     const double featuresMs = scene.featuresMs();
     const double bricksMs = scene.bricksMs();
 
-    CpuRenderer renderer;
+    const ChosenRenderer chosen = chooseRenderer(o.backend);
+    if (!chosen.note.empty() && o.backend != "cpu") {
+        std::fprintf(stderr, "focal: %s\n", chosen.note.c_str());
+    }
     Image image(width, height);
     FrameStats stats;
     std::vector<double> frameMs;
     const int repeat = std::max(1, o.repeat);
     for (int i = 0; i < repeat; ++i) {
-        renderer.render(in, s, image, stats);
+        chosen.renderer->render(in, s, PixelRegion::whole(), image, stats);
         frameMs.push_back(stats.frameMs);
+    }
+    const std::string backend = chosen.lastBackend();
+    if (backend.rfind("cpu (fall-back", 0) == 0) {
+        std::fprintf(stderr, "focal: GL backend: %s\n", backend.c_str());
     }
     std::vector<double> sorted = frameMs;
     std::sort(sorted.begin(), sorted.end());
@@ -141,6 +140,8 @@ int runRender(const RenderOptions& o) {
     js << "  \"context_mode\": \"" << toString(s.context.mode) << "\",\n";
     js << "  \"focal\": " << (in.focalShape && s.focal.enabled ? "true" : "false") << ",\n";
     js << "  \"reference\": " << (s.sampling.reference ? "true" : "false") << ",\n";
+    js << "  \"backend\": " << jsonString(backend) << ",\n";
+    js << "  \"gl_renderer\": " << jsonString(chosen.glDescription) << ",\n";
     js << "  \"width\": " << width << ",\n  \"height\": " << height << ",\n";
     js << "  \"step_mm\": " << jsonNumber(resolvedStepMm(s, volume->minSpacingMm())) << ",\n";
     js << "  \"frame_ms\": " << jsonNumber(median) << ",\n";

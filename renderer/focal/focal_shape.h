@@ -114,6 +114,14 @@ public:
 
     static constexpr double kMaxT = 1.0e30;
 
+    // The unit frame intersect() works in, for a backend that repeats it (renderer/gl): a world
+    // point x maps to unitScale() * (localFromWorld() * (x - centre)); the wedge's half opening
+    // as its cosine and sine.
+    const dmat3& localFromWorld() const { return m_localFromWorld; }
+    const dvec3& unitScale() const { return m_invHalf; }
+    double wedgeHalfCos() const { return m_wedgeCos; }
+    double wedgeHalfSin() const { return m_wedgeSin; }
+
 private:
     void update();
 

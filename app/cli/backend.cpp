@@ -1,0 +1,54 @@
+// chooseRenderer: the GL backend where it exists and is asked for, the CPU renderer otherwise
+// (docs/GL.md "Backends and fall-backs").
+#include "app/cli/backend.h"
+
+#include <stdexcept>
+
+#include "renderer/cpu/cpu_renderer.h"
+#ifdef FOCAL_HAVE_GL
+#include "renderer/gl/gl_renderer.h"
+#endif
+
+namespace focal::cli {
+
+std::string ChosenRenderer::lastBackend() const {
+#ifdef FOCAL_HAVE_GL
+    if (gl) {
+        return static_cast<const gl::GlRenderer&>(*renderer).lastBackend();
+    }
+#endif
+    return "cpu";
+}
+
+ChosenRenderer chooseRenderer(const std::string& choice) {
+    if (choice != "auto" && choice != "gl" && choice != "cpu") {
+        throw std::invalid_argument("--backend: expected auto, cpu or gl, got '" + choice + "'");
+    }
+    ChosenRenderer out;
+    if (choice != "cpu") {
+#ifdef FOCAL_HAVE_GL
+        try {
+            std::shared_ptr<gl::GlContext> context = gl::GlContext::createHeadless();
+            out.glDescription = context->describe();
+            if (choice == "auto" && context->info().software) {
+                out.note = "auto: " + context->info().renderer +
+                           " is a software rasteriser, slower than the CPU renderer; "
+                           "--backend gl uses it";
+            } else {
+                out.renderer = std::make_unique<gl::GlRenderer>(*context);
+                out.glContext = context;
+                out.gl = true;
+                return out;
+            }
+        } catch (const gl::GlError& e) {
+            out.note = std::string(e.what()) + "; rendering on the CPU";
+        }
+#else
+        out.note = "this build has no GL backend (FOCAL_BUILD_GL=OFF); rendering on the CPU";
+#endif
+    }
+    out.renderer = std::make_unique<CpuRenderer>();
+    return out;
+}
+
+}  // namespace focal::cli

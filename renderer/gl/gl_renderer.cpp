@@ -1,0 +1,512 @@
+// GlRenderer: textures of the volume and its features, the transfer functions as storage buffers,
+// the per-frame uniforms and one compute dispatch over the requested region (docs/GL.md).
+// Choices: int16 voxels, the int16 gradient and the mask as integer textures read by texelFetch
+// (the CPU's own copies, bit for bit: no filtering or format error), trilinear in the shader.
+#include "renderer/gl/gl_renderer.h"
+
+#include <epoxy/gl.h>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <vector>
+
+#include "renderer/core/camera.h"
+#include "renderer/focal/focal_shape.h"
+
+namespace focal::gl {
+
+extern const char* const kRaycastShaderSource;  // shaders/raycast.comp.glsl, embedded by CMake
+
+namespace {
+
+double msSince(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+void checkGl(const char* what) {
+    const GLenum e = glGetError();
+    if (e == GL_NO_ERROR) {
+        return;
+    }
+    const std::string name = e == GL_OUT_OF_MEMORY       ? "GL_OUT_OF_MEMORY"
+                             : e == GL_INVALID_VALUE     ? "GL_INVALID_VALUE"
+                             : e == GL_INVALID_OPERATION ? "GL_INVALID_OPERATION"
+                                                         : "GL error " + std::to_string(e);
+    throw GlError(std::string(what) + ": " + name);
+}
+
+GLuint compileProgram(const char* body) {
+    const std::string source = std::string("#version 430 core\n") + body;
+    const char* src = source.c_str();
+    const GLuint shader = glCreateShader(GL_COMPUTE_SHADER);
+    glShaderSource(shader, 1, &src, nullptr);
+    glCompileShader(shader);
+    GLint ok = 0;
+    glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
+    auto log = [](GLuint obj, bool program) {
+        GLint n = 0;
+        program ? glGetProgramiv(obj, GL_INFO_LOG_LENGTH, &n)
+                : glGetShaderiv(obj, GL_INFO_LOG_LENGTH, &n);
+        std::string s(static_cast<std::size_t>(std::max(n, 1)), '\0');
+        program ? glGetProgramInfoLog(obj, n, nullptr, s.data())
+                : glGetShaderInfoLog(obj, n, nullptr, s.data());
+        return s;
+    };
+    if (ok != GL_TRUE) {
+        const std::string msg = log(shader, false);
+        glDeleteShader(shader);
+        throw GlError("the GL ray caster (raycast.comp.glsl) does not compile: " + msg);
+    }
+    const GLuint program = glCreateProgram();
+    glAttachShader(program, shader);
+    glLinkProgram(program);
+    glDeleteShader(shader);
+    glGetProgramiv(program, GL_LINK_STATUS, &ok);
+    if (ok != GL_TRUE) {
+        const std::string msg = log(program, true);
+        glDeleteProgram(program);
+        throw GlError("the GL ray caster does not link: " + msg);
+    }
+    return program;
+}
+
+GLuint texture3d(GLenum internal, int nx, int ny, int nz, GLenum format, GLenum type,
+                 const void* data, int alignment, const char* what) {
+    GLuint t = 0;
+    glGenTextures(1, &t);
+    glBindTexture(GL_TEXTURE_3D, t);
+    glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MAX_LEVEL, 0);
+    glPixelStorei(GL_UNPACK_ALIGNMENT, alignment);
+    glTexImage3D(GL_TEXTURE_3D, 0, static_cast<GLint>(internal), nx, ny, nz, 0, format, type, data);
+    try {
+        checkGl(what);
+    } catch (...) {
+        glDeleteTextures(1, &t);
+        throw;
+    }
+    return t;
+}
+
+void deleteTexture(GLuint& t) {
+    if (t != 0) {
+        glDeleteTextures(1, &t);
+        t = 0;
+    }
+}
+
+// The SSBO layouts of raycast.comp.glsl (std430: vec4-aligned structs).
+struct TfHeaderG {
+    std::int32_t pointFirst = 0, pointCount = 0, objectFirst = 0, objectCount = 0;
+    std::int32_t outsideTransparent = 0, labelFirst = 0, hasLabels = 0, pad = 0;
+};
+struct Vec4Pair {
+    std::array<float, 4> a{};
+    std::array<float, 4> b{};
+};
+
+struct TfBuffers {
+    std::array<TfHeaderG, 2> headers{};
+    std::vector<Vec4Pair> points;
+    std::vector<Vec4Pair> objects;
+    std::vector<std::array<float, 4>> labels;
+};
+
+void appendTf(TfBuffers& buf, int region, const TransferFunction& tf, bool labels) {
+    TfHeaderG& h = buf.headers[static_cast<std::size_t>(region)];
+    h.pointFirst = static_cast<std::int32_t>(buf.points.size());
+    h.pointCount = static_cast<std::int32_t>(tf.points.size());
+    for (const TfPoint& p : tf.points) {
+        buf.points.push_back({{p.colour.x, p.colour.y, p.colour.z, p.alpha}, {p.valueHu, 0, 0, 0}});
+    }
+    h.objectFirst = static_cast<std::int32_t>(buf.objects.size());
+    for (const TfObject& o : tf.objects) {
+        if (o.kind != TfObjectKind::HuInterval) {
+            continue;
+        }
+        buf.objects.push_back({{o.colour.x, o.colour.y, o.colour.z, o.opacity},
+                               {o.loHu, o.hiHu, o.softEdgeHu, o.enabled ? 1.0f : 0.0f}});
+        ++h.objectCount;
+    }
+    // TransferFunction::evaluate counts every object (labels too) in "has objects".
+    if (h.objectCount == 0 && !tf.objects.empty()) {
+        buf.objects.push_back({{0, 0, 0, 0}, {1.0f, 0.0f, 0.0f, 0.0f}});  // never contains v
+        h.objectCount = 1;
+    }
+    h.outsideTransparent = tf.outside == OutsideObjects::Transparent ? 1 : 0;
+    h.labelFirst = static_cast<std::int32_t>(buf.labels.size());
+    h.hasLabels = labels && tf.hasLabelObjects() ? 1 : 0;
+    if (h.hasLabels != 0) {
+        std::vector<std::array<float, 4>> table(TransferFunction::kMaxLabel + 1,
+                                                {0.0f, 0.0f, 0.0f, -1.0f});
+        for (const TfObject& o : tf.objects) {
+            if (o.kind != TfObjectKind::Label || o.label < 0 ||
+                o.label > TransferFunction::kMaxLabel) {
+                continue;
+            }
+            auto& e = table[static_cast<std::size_t>(o.label)];
+            if (e[3] >= 0.0f && e[3] < 2.0f) {
+                continue;  // an enabled object with this label came first
+            }
+            if (o.enabled) {
+                const dvec4 c = tf.evaluate(0.0, o.label);
+                e = {static_cast<float>(c.x), static_cast<float>(c.y), static_cast<float>(c.z),
+                     static_cast<float>(c.w)};
+            } else {
+                e = {0.0f, 0.0f, 0.0f, 2.0f};
+            }
+        }
+        buf.labels.insert(buf.labels.end(), table.begin(), table.end());
+    }
+}
+
+}  // namespace
+
+struct GlRenderer::Textures {
+    GLuint volumeI = 0, volumeF = 0, mask = 0, gradient = 0, labels = 0, out = 0;
+    GLuint dummyI = 0, dummyF = 0, dummyU = 0;
+    std::array<GLuint, 4> ssbo{};
+    const Volume* volume = nullptr;
+    std::uint64_t volumeHash = 0;
+    // The parts the textures were made from, held so that their memory cannot be reused by a
+    // newer build at the same address while a texture is keyed by it.
+    std::shared_ptr<const FeatureVolumes::Mask> maskPart;
+    std::shared_ptr<const FeatureVolumes::Gradient> gradientPart;
+    const Volume* labelVolume = nullptr;
+    std::uint64_t labelHash = 0;
+    int outW = 0, outH = 0;
+
+    ~Textures() {
+        for (GLuint* t :
+             {&volumeI, &volumeF, &mask, &gradient, &labels, &out, &dummyI, &dummyF, &dummyU}) {
+            deleteTexture(*t);
+        }
+        glDeleteBuffers(4, ssbo.data());
+    }
+};
+
+GlRenderer::GlRenderer(GlContext& context) : m_context(context) {
+    m_context.makeCurrent();
+    m_program = compileProgram(kRaycastShaderSource);
+    m_tex = std::make_unique<Textures>();
+    const std::int16_t zeroI = 0;
+    const float zeroF = 0.0f;
+    const std::uint8_t zeroU = 0;
+    m_tex->dummyI = texture3d(GL_R16I, 1, 1, 1, GL_RED_INTEGER, GL_SHORT, &zeroI, 1, "dummy");
+    m_tex->dummyF = texture3d(GL_R32F, 1, 1, 1, GL_RED, GL_FLOAT, &zeroF, 1, "dummy");
+    m_tex->dummyU =
+        texture3d(GL_R8UI, 1, 1, 1, GL_RED_INTEGER, GL_UNSIGNED_BYTE, &zeroU, 1, "dummy");
+    glGenBuffers(4, m_tex->ssbo.data());
+    checkGl("GL renderer set-up");
+}
+
+GlRenderer::~GlRenderer() {
+    m_context.makeCurrent();
+    m_tex.reset();
+    if (m_program != 0) {
+        glDeleteProgram(m_program);
+    }
+}
+
+std::optional<std::string> GlRenderer::unsupported(const RenderInputs& in,
+                                                   const RenderSettings& settings) const {
+    RenderSettings s = settings;
+    s.validate();
+    if (s.sampling.reference) {
+        return "the reference mode (double precision) runs on the CPU only";
+    }
+    if (s.debug != DebugView::None) {
+        return "debug view " + std::string(toString(s.debug)) + " is not in the GL shader yet";
+    }
+    if (s.context.mode == ContextMode::Iso) {
+        return std::string("context iso is not in the GL shader yet");
+    }
+    const FocalShape* shape = CpuRenderer::activeShape(in, s);
+    if (shape != nullptr && s.focal.mode == FocalMode::Iso) {
+        return std::string("focal iso is not in the GL shader yet");
+    }
+    if (shape != nullptr && s.focal.outlineWidthPx > 0.0f) {
+        return std::string("the focal outline is not in the GL shader yet");
+    }
+    if (s.context.mode == ContextMode::Dmip && in.features != nullptr &&
+        in.features->settings().contourSource == ContourSource::GradientMagnitude) {
+        return std::string("dmip of |g| is not in the GL shader yet");
+    }
+    if (in.volume != nullptr) {
+        const ivec3 n = in.volume->dims();
+        const int limit = m_context.info().max3dTextureSize;
+        if (n.x > limit || n.y > limit || n.z > limit) {
+            return "volume " + std::to_string(n.x) + "x" + std::to_string(n.y) + "x" +
+                   std::to_string(n.z) + " exceeds GL_MAX_3D_TEXTURE_SIZE " + std::to_string(limit);
+        }
+    }
+    return std::nullopt;
+}
+
+void GlRenderer::render(const RenderInputs& inputs, const RenderSettings& settings,
+                        const PixelRegion& region, Image& image, FrameStats& stats) {
+    std::optional<std::string> why = unsupported(inputs, settings);
+    if (!why && image.hasDepth()) {
+        why = "the depth channel is not written by the GL backend yet";
+    }
+    if (!why) {
+        try {
+            drawOnGpu(inputs, settings, region, image, stats);
+            m_lastBackend = "gl";
+            return;
+        } catch (const GlError& e) {
+            why = e.what();
+        }
+    }
+    m_fallback.render(inputs, settings, region, image, stats);
+    m_lastBackend = "cpu (fall-back: " + *why + ")";
+}
+
+void GlRenderer::upload(const RenderInputs& in) {
+    Textures& t = *m_tex;
+    const Volume& vol = *in.volume;
+    const ivec3 n = vol.dims();
+    if (t.volume != &vol || t.volumeHash != vol.contentHash()) {
+        deleteTexture(t.volumeI);
+        deleteTexture(t.volumeF);
+        t.volume = nullptr;
+        if (vol.voxelType() == VoxelType::Int16) {
+            t.volumeI = texture3d(GL_R16I, n.x, n.y, n.z, GL_RED_INTEGER, GL_SHORT,
+                                  vol.int16Voxels().data(), 2, "uploading the int16 volume");
+        } else {
+            t.volumeF = texture3d(GL_R32F, n.x, n.y, n.z, GL_RED, GL_FLOAT,
+                                  vol.floatVoxels().data(), 4, "uploading the float volume");
+        }
+        t.volume = &vol;
+        t.volumeHash = vol.contentHash();
+    }
+    const FeatureVolumes* f = in.features;
+    const auto maskPart = f != nullptr && f->hasMask() ? f->maskPart() : nullptr;
+    if (maskPart != t.maskPart) {
+        deleteTexture(t.mask);
+        t.maskPart = nullptr;
+        if (maskPart != nullptr) {
+            t.mask = texture3d(GL_R8UI, n.x, n.y, n.z, GL_RED_INTEGER, GL_UNSIGNED_BYTE,
+                               f->maskData(), 1, "uploading the boundary mask");
+        }
+        t.maskPart = maskPart;
+    }
+    const auto gradPart = f != nullptr && f->hasGradient() ? f->gradientPart() : nullptr;
+    if (gradPart != t.gradientPart) {
+        deleteTexture(t.gradient);
+        t.gradientPart = nullptr;
+        if (gradPart != nullptr) {
+            t.gradient = texture3d(GL_RGB16I, n.x, n.y, n.z, GL_RGB_INTEGER, GL_SHORT,
+                                   gradPart->quantised.data(), 2, "uploading the gradient");
+        }
+        t.gradientPart = gradPart;
+    }
+    const Volume* labels =
+        in.labels != nullptr && in.labels->dims() == n && in.labels->voxelType() == VoxelType::Int16
+            ? in.labels
+            : nullptr;
+    if (labels != t.labelVolume || (labels != nullptr && labels->contentHash() != t.labelHash)) {
+        deleteTexture(t.labels);
+        t.labelVolume = nullptr;
+        if (labels != nullptr) {
+            t.labels = texture3d(GL_R16I, n.x, n.y, n.z, GL_RED_INTEGER, GL_SHORT,
+                                 labels->int16Voxels().data(), 2, "uploading the label volume");
+            t.labelHash = labels->contentHash();
+        }
+        t.labelVolume = labels;
+    }
+}
+
+void GlRenderer::drawOnGpu(const RenderInputs& in, const RenderSettings& settings,
+                           const PixelRegion& requested, Image& image, FrameStats& stats) {
+    const auto t0 = std::chrono::steady_clock::now();
+    stats = FrameStats{};
+    const PixelRegion region = requested.clipped(image.width(), image.height());
+    const int rw = region.x1 - region.x0;
+    const int rh = region.y1 - region.y0;
+    if (rw <= 0 || rh <= 0) {
+        return;
+    }
+    stats.pixels = static_cast<std::uint64_t>(rw) * static_cast<std::uint64_t>(rh);
+    RenderSettings s = settings;
+    s.validate();
+    auto clearRegion = [&] {
+        for (int y = region.y0; y < region.y1; ++y) {
+            for (int x = region.x0; x < region.x1; ++x) {
+                image.at(x, y) = vec4(0.0f);
+            }
+        }
+    };
+    if (in.volume == nullptr || in.camera == nullptr || in.camera->validate().has_value()) {
+        clearRegion();
+        stats.frameMs = msSince(t0);
+        return;
+    }
+    m_context.makeCurrent();
+    upload(in);
+    Textures& t = *m_tex;
+    if (t.outW != rw || t.outH != rh) {
+        deleteTexture(t.out);
+        glGenTextures(1, &t.out);
+        glBindTexture(GL_TEXTURE_2D, t.out);
+        glTexStorage2D(GL_TEXTURE_2D, 1, GL_RGBA32F, rw, rh);
+        checkGl("allocating the output image");
+        t.outW = rw;
+        t.outH = rh;
+    }
+
+    const Volume& vol = *in.volume;
+    const ivec3 n = vol.dims();
+    const double sMin = vol.minSpacingMm();
+    const FocalShape* shape = CpuRenderer::activeShape(in, s);
+    TransferFunction emptyTf;
+    const TransferFunction& ctxTf = in.contextTf != nullptr ? *in.contextTf : emptyTf;
+    const TransferFunction& focTf = in.focalTf != nullptr ? *in.focalTf : ctxTf;
+    const bool labelsUsable = t.labelVolume != nullptr;
+    TfBuffers buf;
+    appendTf(buf, 0, ctxTf, labelsUsable);
+    appendTf(buf, 1, focTf, labelsUsable);
+    auto ssbo = [&](int binding, const void* data, std::size_t bytes) {
+        glBindBuffer(GL_SHADER_STORAGE_BUFFER, t.ssbo[static_cast<std::size_t>(binding - 1)]);
+        const std::array<float, 4> one{};
+        glBufferData(GL_SHADER_STORAGE_BUFFER, static_cast<GLsizeiptr>(bytes > 0 ? bytes : 16),
+                     bytes > 0 ? data : one.data(), GL_STREAM_DRAW);
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, static_cast<GLuint>(binding),
+                         t.ssbo[static_cast<std::size_t>(binding - 1)]);
+    };
+    ssbo(1, buf.headers.data(), sizeof(buf.headers));
+    ssbo(2, buf.points.data(), buf.points.size() * sizeof(Vec4Pair));
+    ssbo(3, buf.objects.data(), buf.objects.size() * sizeof(Vec4Pair));
+    ssbo(4, buf.labels.data(), buf.labels.size() * sizeof(std::array<float, 4>));
+    checkGl("uploading the transfer functions");
+
+    glUseProgram(m_program);
+    auto loc = [&](const char* name) { return glGetUniformLocation(m_program, name); };
+    auto set1i = [&](const char* name, int v) { glUniform1i(loc(name), v); };
+    auto set1f = [&](const char* name, float v) { glUniform1f(loc(name), v); };
+    auto set1d = [&](const char* name, double v) { glUniform1d(loc(name), v); };
+    auto set3d = [&](const char* name, const dvec3& v) { glUniform3d(loc(name), v.x, v.y, v.z); };
+    auto set3f = [&](const char* name, const vec3& v) { glUniform3f(loc(name), v.x, v.y, v.z); };
+    auto setM3d = [&](const char* name, const dmat3& m) {
+        glUniformMatrix3dv(loc(name), 1, GL_FALSE, &m[0][0]);
+    };
+
+    const CameraFrame cam = cameraFrame(*in.camera, image.width(), image.height());
+    glUniform2i(loc("uImageSize"), image.width(), image.height());
+    glUniform2i(loc("uRegionOrigin"), region.x0, region.y0);
+    glUniform2i(loc("uRegionSize"), rw, rh);
+    set1i("uOrthographic", cam.projection == Projection::Orthographic ? 1 : 0);
+    set3d("uEye", cam.eyeMm);
+    set3d("uForward", cam.forward);
+    set3d("uRight", cam.right);
+    set3d("uUp", cam.upOrtho);
+    set1d("uHalfWidth", cam.halfWidth);
+    set1d("uHalfHeight", cam.halfHeight);
+    set1d("uNearMm", cam.nearMm);
+
+    glUniform3i(loc("uDims"), n.x, n.y, n.z);
+    set1i("uFloatVoxels", vol.voxelType() == VoxelType::Int16 ? 0 : 1);
+    set3d("uOriginMm", vol.geometry().originMm);
+    setM3d("uIndexFromWorld", vol.indexFromWorldLinear());
+    setM3d("uGradWorldFromIndex", glm::transpose(vol.indexFromWorldLinear()));
+    // METHOD §5 dmip depth: the volume box corners along the view axis (CpuRenderer's setupDepth).
+    double zLo = kInfinity, zHi = -kInfinity;
+    for (int c = 0; c < 8; ++c) {
+        const dvec3 idx((c & 1) ? n.x - 0.5 : -0.5, (c & 2) ? n.y - 0.5 : -0.5,
+                        (c & 4) ? n.z - 0.5 : -0.5);
+        const double z = glm::dot(vol.worldFromIndex(idx) - cam.eyeMm, cam.forward);
+        zLo = std::fmin(zLo, z);
+        zHi = std::fmax(zHi, z);
+    }
+    set1d("uZNear", zLo);
+    set1d("uZFar", zHi > zLo ? zHi : zLo + 1.0);
+    set3d("uViewAxis", cam.forward);
+
+    set1d("uStepMm", resolvedStepMm(s, sMin));
+    set1i("uJitter", s.sampling.jitter ? 1 : 0);
+    glUniform1ui(loc("uSeed"), s.sampling.seed);
+    set1f("uTerminationEps", s.sampling.earlyTerminationEps);
+    const FeatureVolumes* f = in.features;
+    const double gradEps = f != nullptr
+                               ? static_cast<double>(f->epsilon())
+                               : 1e-6 * static_cast<double>(vol.maxValue() - vol.minValue()) / sMin;
+    set1f("uGradEps", static_cast<float>(gradEps));
+    set1f("uGradScale", f != nullptr ? f->gradientScale() : 0.0f);
+    set1i("uHasGradient", t.gradient != 0 ? 1 : 0);
+    set1i("uHasMask", t.mask != 0 ? 1 : 0);
+    set1i("uHasLabels", labelsUsable ? 1 : 0);
+
+    const ContextSettings& c = s.context;
+    set1i("uContextMode", static_cast<int>(c.mode));
+    set1i("uFront", static_cast<int>(resolveFront(c.mode, c.front)));
+    set1f("uGhost", c.ghostFactor);
+    set1i("uContextShading", c.shading ? 1 : 0);
+    set1f("uKn", c.boundary.kn);
+    set1f("uKs", c.boundary.ks);
+    set1f("uSilN", c.boundary.n);
+    set1i("uSoftMask", c.boundary.softMask ? 1 : 0);
+    set1f("uDmipKd", c.dmip.kd);
+    set1f("uDmipLo", c.dmip.windowLoHu);
+    set1f("uDmipHi", c.dmip.windowHiHu);
+    set1f("uDmipOpacity", c.dmip.opacityScale);
+    set3f("uDmipColourLo", c.dmip.colourLo);
+    set3f("uDmipColourHi", c.dmip.colourHi);
+    set1i("uFocalOn", shape != nullptr ? 1 : 0);
+    set1i("uFocalMode", s.focal.mode == FocalMode::Mip ? 1 : 0);
+    set1i("uFocalShading", s.focal.shading ? 1 : 0);
+    set1f("uMipOpacity", s.focal.mip.opacityScale);
+    const float hRef[2] = {ctxTf.hRefMm > 0.0f ? ctxTf.hRefMm : 1.0f,
+                           focTf.hRefMm > 0.0f ? focTf.hRefMm : 1.0f};
+    glUniform1fv(loc("uHRef"), 2, hRef);
+    if (shape != nullptr) {
+        set1i("uShapeKind", static_cast<int>(shape->kind()));
+        const auto* wedge = std::get_if<Wedge>(&shape->params());
+        set1i("uWedgePrism", wedge != nullptr && wedge->profile == WedgeProfile::Prism ? 1 : 0);
+        set3d("uShapeCentre", shape->pose().centreMm);
+        setM3d("uShapeLocalFromWorld", shape->localFromWorld());
+        set3d("uShapeInvHalf", shape->unitScale());
+        set1d("uWedgeCos", shape->wedgeHalfCos());
+        set1d("uWedgeSin", shape->wedgeHalfSin());
+    }
+    const LightingSettings& l = s.lighting;
+    set1f("uAmbient", l.ambient);
+    set1f("uDiffuse", l.diffuse);
+    set1f("uSpecular", l.specular);
+    set1f("uShininess", l.shininess);
+    checkGl("setting the ray caster's uniforms");
+
+    auto bind = [](GLuint unit, GLuint tex, GLuint dummy) {
+        glActiveTexture(GL_TEXTURE0 + unit);
+        glBindTexture(GL_TEXTURE_3D, tex != 0 ? tex : dummy);
+    };
+    bind(0, t.volumeI, t.dummyI);
+    bind(1, t.volumeF, t.dummyF);
+    bind(2, t.mask, t.dummyU);
+    bind(3, t.gradient, t.dummyI);
+    bind(4, t.labels, t.dummyI);
+    glBindImageTexture(0, t.out, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA32F);
+    stats.setupMs = msSince(t0);
+    const auto tTrace = std::chrono::steady_clock::now();
+    glDispatchCompute(static_cast<GLuint>((rw + 7) / 8), static_cast<GLuint>((rh + 7) / 8), 1);
+    glMemoryBarrier(GL_TEXTURE_UPDATE_BARRIER_BIT);
+    std::vector<float> pixels(static_cast<std::size_t>(rw) * static_cast<std::size_t>(rh) * 4);
+    glBindTexture(GL_TEXTURE_2D, t.out);
+    glPixelStorei(GL_PACK_ALIGNMENT, 4);
+    glGetTexImage(GL_TEXTURE_2D, 0, GL_RGBA, GL_FLOAT, pixels.data());
+    checkGl("running the ray caster");
+    stats.traceMs = msSince(tTrace);
+    for (int y = 0; y < rh; ++y) {
+        for (int x = 0; x < rw; ++x) {
+            const float* p = &pixels[(static_cast<std::size_t>(y) * static_cast<std::size_t>(rw) +
+                                      static_cast<std::size_t>(x)) *
+                                     4];
+            image.at(region.x0 + x, region.y0 + y) = vec4(p[0], p[1], p[2], p[3]);
+        }
+    }
+    stats.frameMs = msSince(t0);
+}
+
+}  // namespace focal::gl

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "renderer/core/camera.h"
+#include "renderer/features/brick_grid.h"
 #include "renderer/focal/focal_shape.h"
 
 namespace focal::gl {
@@ -165,9 +166,53 @@ void appendTf(TfBuffers& buf, int region, const TransferFunction& tf, bool label
 
 }  // namespace
 
+// The skip tables of one frame (METHOD §7), by CpuRenderer's visibility rule for boundary and
+// dvr (a finite brick whose value range the region's TF maps to zero opacity, or a boundary brick
+// without mask voxels) and dmip's own (no mask voxel, or a finite range at or below the window's
+// L, where every weight is 0). iso and mip walk every cell on the GPU. Empty: no skipping.
+struct SkipTables {
+    std::vector<std::uint8_t> context;
+    std::vector<std::uint8_t> focal;
+};
+
+SkipTables skipTables(const BrickGrid& g, const RenderSettings& s, const TransferFunction& ctxTf,
+                      const TransferFunction& focTf, bool focal) {
+    const std::size_t n = static_cast<std::size_t>(g.brickCount());
+    const ContextMode mode = s.context.mode;
+    SkipTables out;
+    const bool contextSkips =
+        mode == ContextMode::Boundary || mode == ContextMode::Dvr || mode == ContextMode::Dmip;
+    const bool focalSkips = focal && s.focal.mode == FocalMode::Dvr;
+    const TfLut ctxLut(ctxTf);
+    const TfLut focLut(focTf);
+    const bool needMask = mode == ContextMode::Boundary && g.hasMask();
+    std::vector<std::uint8_t> ctxVisible(n, 0), focVisible(n, 0);
+    for (std::size_t id = 0; id < n; ++id) {
+        const BrickInfo& b = g.brick(static_cast<int>(id));
+        const bool finite = b.minValue <= b.maxValue;
+        bool c = false;
+        if (mode == ContextMode::Dmip) {
+            c = b.anyMask && (!b.allFinite || b.maxValue > s.context.dmip.windowLoHu);
+        } else {
+            c = finite && !ctxLut.transparentOver(b.minValue, b.maxValue) &&
+                (!needMask || b.anyMask);
+        }
+        ctxVisible[id] = c ? 1 : 0;
+        focVisible[id] = finite && !focLut.transparentOver(b.minValue, b.maxValue) ? 1 : 0;
+    }
+    if (contextSkips) {
+        out.context = brickSkipDistances(g, ctxVisible);
+    }
+    if (focalSkips) {
+        out.focal = brickSkipDistances(g, focVisible);
+    }
+    return out;
+}
+
 struct GlRenderer::Textures {
     GLuint volumeI = 0, volumeF = 0, mask = 0, gradient = 0, labels = 0, out = 0;
     GLuint dummyI = 0, dummyF = 0, dummyU = 0;
+    GLuint skipContext = 0, skipFocal = 0;
     std::array<GLuint, 4> ssbo{};
     const Volume* volume = nullptr;
     std::uint64_t volumeHash = 0;
@@ -180,8 +225,8 @@ struct GlRenderer::Textures {
     int outW = 0, outH = 0;
 
     ~Textures() {
-        for (GLuint* t :
-             {&volumeI, &volumeF, &mask, &gradient, &labels, &out, &dummyI, &dummyF, &dummyU}) {
+        for (GLuint* t : {&volumeI, &volumeF, &mask, &gradient, &labels, &out, &dummyI, &dummyF,
+                          &dummyU, &skipContext, &skipFocal}) {
             deleteTexture(*t);
         }
         glDeleteBuffers(4, ssbo.data());
@@ -221,13 +266,7 @@ std::optional<std::string> GlRenderer::unsupported(const RenderInputs& in,
     if (s.debug != DebugView::None) {
         return "debug view " + std::string(toString(s.debug)) + " is not in the GL shader yet";
     }
-    if (s.context.mode == ContextMode::Iso) {
-        return std::string("context iso is not in the GL shader yet");
-    }
     const FocalShape* shape = CpuRenderer::activeShape(in, s);
-    if (shape != nullptr && s.focal.mode == FocalMode::Iso) {
-        return std::string("focal iso is not in the GL shader yet");
-    }
     if (shape != nullptr && s.focal.outlineWidthPx > 0.0f) {
         return std::string("the focal outline is not in the GL shader yet");
     }
@@ -383,6 +422,23 @@ void GlRenderer::drawOnGpu(const RenderInputs& in, const RenderSettings& setting
     ssbo(4, buf.labels.data(), buf.labels.size() * sizeof(std::array<float, 4>));
     checkGl("uploading the transfer functions");
 
+    const bool skipUsable = s.skip.bricks && in.bricks != nullptr && !in.bricks->empty() &&
+                            in.bricks->volumeDims() == n;
+    SkipTables skip;
+    if (skipUsable) {
+        skip = skipTables(*in.bricks, s, ctxTf, focTf, shape != nullptr);
+    }
+    const ivec3 bc = skipUsable ? in.bricks->brickCounts() : ivec3(1);
+    auto skipTexture = [&](GLuint& tex, const std::vector<std::uint8_t>& table) {
+        deleteTexture(tex);
+        if (!table.empty()) {
+            tex = texture3d(GL_R8UI, bc.x, bc.y, bc.z, GL_RED_INTEGER, GL_UNSIGNED_BYTE,
+                            table.data(), 1, "uploading the brick skip table");
+        }
+    };
+    skipTexture(t.skipContext, skip.context);
+    skipTexture(t.skipFocal, skip.focal);
+
     glUseProgram(m_program);
     auto loc = [&](const char* name) { return glGetUniformLocation(m_program, name); };
     auto set1i = [&](const char* name, int v) { glUniform1i(loc(name), v); };
@@ -438,6 +494,10 @@ void GlRenderer::drawOnGpu(const RenderInputs& in, const RenderSettings& setting
     set1i("uHasGradient", t.gradient != 0 ? 1 : 0);
     set1i("uHasMask", t.mask != 0 ? 1 : 0);
     set1i("uHasLabels", labelsUsable ? 1 : 0);
+    const int skipOn[2] = {t.skipContext != 0 ? 1 : 0, t.skipFocal != 0 ? 1 : 0};
+    glUniform1iv(loc("uSkip"), 2, skipOn);
+    set1i("uBrickSize", skipUsable ? in.bricks->brickSize() : 8);
+    glUniform3i(loc("uBrickCounts"), bc.x, bc.y, bc.z);
 
     const ContextSettings& c = s.context;
     set1i("uContextMode", static_cast<int>(c.mode));
@@ -455,7 +515,7 @@ void GlRenderer::drawOnGpu(const RenderInputs& in, const RenderSettings& setting
     set3f("uDmipColourLo", c.dmip.colourLo);
     set3f("uDmipColourHi", c.dmip.colourHi);
     set1i("uFocalOn", shape != nullptr ? 1 : 0);
-    set1i("uFocalMode", s.focal.mode == FocalMode::Mip ? 1 : 0);
+    set1i("uFocalMode", static_cast<int>(s.focal.mode));
     set1i("uFocalShading", s.focal.shading ? 1 : 0);
     set1f("uMipOpacity", s.focal.mip.opacityScale);
     const float hRef[2] = {ctxTf.hRefMm > 0.0f ? ctxTf.hRefMm : 1.0f,
@@ -470,6 +530,24 @@ void GlRenderer::drawOnGpu(const RenderInputs& in, const RenderSettings& setting
         set3d("uShapeInvHalf", shape->unitScale());
         set1d("uWedgeCos", shape->wedgeHalfCos());
         set1d("uWedgeSin", shape->wedgeHalfSin());
+    }
+    // integrate/iso.cpp IsoSide: |f_float - f_double| <= band, from the value range and extent.
+    {
+        const float isoValue[2] = {c.iso.valueHu, s.focal.iso.valueHu};
+        const float isoOpacity[2] = {c.iso.opacity, s.focal.iso.opacity};
+        glUniform1fv(loc("uIsoValue"), 2, isoValue);
+        glUniform1fv(loc("uIsoOpacity"), 2, isoOpacity);
+        const float isoColour[6] = {c.iso.colour.x,       c.iso.colour.y,
+                                    c.iso.colour.z,       s.focal.iso.colour.x,
+                                    s.focal.iso.colour.y, s.focal.iso.colour.z};
+        glUniform3fv(loc("uIsoColour"), 2, isoColour);
+        const double lo = static_cast<double>(vol.minValue());
+        const double hi = static_cast<double>(vol.maxValue());
+        const double u = 0x1p-24;
+        const double extent = static_cast<double>(n.x) + n.y + n.z + 3.0;
+        const double m = std::fmax(std::fabs(lo), std::fabs(hi));
+        set1f("uIsoBand", static_cast<float>(2.0 * (u * extent * (hi - lo) + 15.0 * u * m)));
+        set1d("uIsoTolIndex", 1e-4);
     }
     const LightingSettings& l = s.lighting;
     set1f("uAmbient", l.ambient);
@@ -487,6 +565,8 @@ void GlRenderer::drawOnGpu(const RenderInputs& in, const RenderSettings& setting
     bind(2, t.mask, t.dummyU);
     bind(3, t.gradient, t.dummyI);
     bind(4, t.labels, t.dummyI);
+    bind(5, t.skipContext, t.dummyU);
+    bind(6, t.skipFocal, t.dummyU);
     glBindImageTexture(0, t.out, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA32F);
     stats.setupMs = msSince(t0);
     const auto tTrace = std::chrono::steady_clock::now();

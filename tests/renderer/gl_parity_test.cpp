@@ -145,53 +145,60 @@ void expectWithinTolerance(const Parity& p, const std::string& what) {
     EXPECT_LE(static_cast<double>(p.rimOver), 0.005 * p.covered) << what;
 }
 
-TEST_F(GlParity, EveryContextModeFrontShapeAndFocalMode) {
+// One test per context mode, so that ctest runs them in parallel.
+class GlParityMatrix : public GlParity, public ::testing::WithParamInterface<ContextMode> {};
+
+TEST_P(GlParityMatrix, EveryFrontShapeAndFocalMode) {
     FOCAL_REQUIRE_GL();
     gl::GlRenderer gpu(*ctx);
-    const ContextMode modes[] = {ContextMode::Boundary, ContextMode::Dmip, ContextMode::Dvr,
-                                 ContextMode::Off};
+    const ContextMode m = GetParam();
     const FrontTreatment fronts[] = {FrontTreatment::Composite, FrontTreatment::Ghost,
                                      FrontTreatment::Cut};
     const ShapeKind shapes[] = {ShapeKind::Sphere, ShapeKind::Ellipsoid, ShapeKind::Box,
                                 ShapeKind::Cylinder, ShapeKind::Wedge};
-    const FocalMode focalModes[] = {FocalMode::Dvr, FocalMode::Mip};
+    const FocalMode focalModes[] = {FocalMode::Dvr, FocalMode::Mip, FocalMode::Iso};
     double worstMean = 0, worstMax = 0;
+    std::uint64_t rimExcluded = 0;
     int cases = 0;
-    for (ContextMode m : modes) {
-        for (FrontTreatment f : fronts) {
-            if (m == ContextMode::Off && f != FrontTreatment::Composite) {
-                continue;  // no context: the front treatment changes nothing
-            }
-            for (ShapeKind k : shapes) {
-                for (FocalMode fm : focalModes) {
-                    RenderSettings s;
-                    s.context.mode = m;
-                    s.context.front = f;
-                    s.context.shading = m == ContextMode::Dvr;
-                    s.focal.mode = fm;
-                    s.sampling.stepMm = 1.0f;
-                    s.sampling.seed = 7;
-                    const FocalShape shape = shapeOf(k, *scene->volume);
-                    RenderInputs in = scene->inputs();
-                    if (m == ContextMode::Dvr) {
-                        in.contextTf = &scene->contextTf;
-                    }
-                    in.focalShape = &shape;
-                    const Parity p = renderBoth(gpu, in, s);
-                    const std::string what =
-                        std::string(toString(m)) + " / " + std::string(toString(f)) + " / " +
-                        std::string(toString(k)) + " / " + std::string(toString(fm));
-                    expectWithinTolerance(p, what);
-                    worstMean = std::max(worstMean, p.meanAbs);
-                    worstMax = std::max(worstMax, p.maxAbs);
-                    ++cases;
-                }
+    for (FrontTreatment f : fronts) {
+        if (m == ContextMode::Off && f != FrontTreatment::Composite) {
+            continue;  // no context: the front treatment changes nothing
+        }
+        for (ShapeKind k : shapes) {
+            for (FocalMode fm : focalModes) {
+                RenderSettings s;
+                s.context.mode = m;
+                s.context.front = f;
+                s.context.shading = m == ContextMode::Dvr;
+                s.focal.mode = fm;
+                s.sampling.stepMm = 1.0f;
+                s.sampling.seed = 7;
+                const FocalShape shape = shapeOf(k, *scene->volume);
+                RenderInputs in = scene->inputs();
+                in.focalShape = &shape;
+                const Parity p = renderBoth(gpu, in, s);
+                const std::string what =
+                    std::string(toString(m)) + " / " + std::string(toString(f)) + " / " +
+                    std::string(toString(k)) + " / " + std::string(toString(fm));
+                expectWithinTolerance(p, what);
+                worstMean = std::max(worstMean, p.meanAbs);
+                worstMax = std::max(worstMax, p.maxAbs);
+                rimExcluded += p.rimOver;
+                ++cases;
             }
         }
     }
-    std::printf("gl_parity: %d cases, worst mean %.4f/255, worst max %.3f/255 (%s)\n", cases,
-                worstMean, worstMax, ctx->describe().c_str());
+    std::printf(
+        "gl_parity %s: %d cases, worst mean %.4f/255, worst max %.3f/255, %llu rim "
+        "pixels excluded (%s)\n",
+        std::string(toString(m)).c_str(), cases, worstMean, worstMax,
+        static_cast<unsigned long long>(rimExcluded), ctx->describe().c_str());
 }
+
+INSTANTIATE_TEST_SUITE_P(ContextModes, GlParityMatrix,
+                         ::testing::Values(ContextMode::Boundary, ContextMode::Dmip,
+                                           ContextMode::Iso, ContextMode::Dvr, ContextMode::Off),
+                         [](const auto& info) { return std::string(toString(info.param)); });
 
 TEST_F(GlParity, SoftMaskOrthographicNoJitterAndLabels) {
     FOCAL_REQUIRE_GL();
@@ -280,18 +287,38 @@ TEST_F(GlParity, RegionLeavesOtherPixelsAndMatchesTheWholeFrame) {
     }
 }
 
+TEST_F(GlParity, SkippingOnEqualsOffBitForBit) {
+    FOCAL_REQUIRE_GL();
+    gl::GlRenderer gpu(*ctx);
+    const FocalShape shape = shapeOf(ShapeKind::Cylinder, *scene->volume);
+    for (ContextMode m : {ContextMode::Boundary, ContextMode::Dvr, ContextMode::Dmip}) {
+        RenderSettings on;
+        on.context.mode = m;
+        on.sampling.stepMm = 0.8f;
+        RenderSettings off = on;
+        off.skip.bricks = false;
+        RenderInputs in = scene->inputs();
+        in.focalShape = &shape;
+        Image a(64, 64), b(64, 64);
+        FrameStats st;
+        gpu.render(in, on, PixelRegion::whole(), a, st);
+        gpu.render(in, off, PixelRegion::whole(), b, st);
+        EXPECT_TRUE(bitIdentical(a, b)) << toString(m);
+    }
+}
+
 TEST_F(GlParity, UnsupportedSettingsFallBackToTheCpuImage) {
     FOCAL_REQUIRE_GL();
     gl::GlRenderer gpu(*ctx);
     RenderSettings s;
-    s.context.mode = ContextMode::Iso;
+    s.debug = DebugView::Depth;
     RenderInputs in = scene->inputs();
     Image a(48, 48), b(48, 48);
     FrameStats st;
     CpuRenderer cpu;
     cpu.render(in, s, a, st);
     gpu.render(in, s, PixelRegion::whole(), b, st);
-    EXPECT_NE(gpu.lastBackend().find("cpu (fall-back: context iso"), std::string::npos)
+    EXPECT_NE(gpu.lastBackend().find("cpu (fall-back: debug view depth"), std::string::npos)
         << gpu.lastBackend();
     EXPECT_TRUE(bitIdentical(a, b));
 }

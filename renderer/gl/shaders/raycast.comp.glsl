@@ -12,6 +12,10 @@ layout(binding = 1) uniform sampler3D uVolumeF;   // float voxels (R32F, exact)
 layout(binding = 2) uniform usampler3D uMask;     // boundary mask (R8UI)
 layout(binding = 3) uniform isampler3D uGradient; // world gradient / scale (RGB16I)
 layout(binding = 4) uniform isampler3D uLabels;   // label volume (R16I)
+// Per brick (METHOD §7): 0 where the region's mode can see the brick, else the chessboard distance
+// to the nearest such brick (features/brick_grid.h brickSkipDistances); context, focal.
+layout(binding = 5) uniform usampler3D uSkipContext;
+layout(binding = 6) uniform usampler3D uSkipFocal;
 
 // Transfer functions (classify/transfer_function.cpp TransferFunction::evaluate): per region a
 // header, its control points and its interval objects; label objects resolved per label.
@@ -57,7 +61,10 @@ uniform float uGradScale;
 uniform int uHasGradient;
 uniform int uHasMask;
 uniform int uHasLabels;
-// Modes: context 0 boundary, 1 dmip, 2 iso, 3 dvr, 4 off; focal 0 dvr, 1 mip.
+uniform int uSkip[2];  // per region: walk the skip table
+uniform int uBrickSize;
+uniform ivec3 uBrickCounts;
+// Modes: context 0 boundary, 1 dmip, 2 iso, 3 dvr, 4 off; focal 0 dvr, 1 mip, 2 iso.
 uniform int uContextMode;
 uniform int uFront;  // resolved: 1 composite, 2 ghost, 3 cut
 uniform float uGhost;
@@ -78,6 +85,13 @@ uniform int uFocalMode;
 uniform int uFocalShading;
 uniform float uMipOpacity;
 uniform float uHRef[2];  // context, focal
+// iso (integrate/iso.cpp), per region: value, colour, opacity; the band within which the float
+// decision f >= v is re-made in double (IsoSide), and the bisection tolerance in voxels.
+uniform float uIsoValue[2];
+uniform vec3 uIsoColour[2];
+uniform float uIsoOpacity[2];
+uniform float uIsoBand;
+uniform double uIsoTolIndex;
 // Focal shape (focal/focal_shape.cpp): kind 0 sphere, 1 ellipsoid, 2 box, 3 cylinder, 4 wedge.
 uniform int uShapeKind;
 uniform int uWedgePrism;
@@ -143,6 +157,32 @@ float sampleValue(vec3 p) {
     float c01 = mixP(voxel(ivec3(i0.x, i0.y, i1.z)), voxel(ivec3(i1.x, i0.y, i1.z)), f.x);
     float c11 = mixP(voxel(ivec3(i0.x, i1.y, i1.z)), voxel(ivec3(i1.x, i1.y, i1.z)), f.x);
     return mixP(mixP(c00, c10, f.y), mixP(c01, c11, f.y), f.z);
+}
+// The double path's f (VoxelSampler<V, double>), for iso's decisions near v.
+double voxelD(ivec3 i) {
+    return uFloatVoxels != 0 ? double(texelFetch(uVolumeF, i, 0).r)
+                             : double(texelFetch(uVolumeI, i, 0).r);
+}
+double mixD(double a, double b, double t) {
+    precise double r = a + t * (b - a);
+    return r;
+}
+double sampleValueD(dvec3 p) {
+    ivec3 i0, i1;
+    dvec3 f;
+    for (int a = 0; a < 3; ++a) {
+        double hi = double(uDims[a] - 1);
+        double c = !(p[a] >= 0.0LF) ? 0.0LF : (p[a] > hi ? hi : p[a]);
+        double fl = floor(c);
+        i0[a] = int(fl);
+        i1[a] = i0[a] + 1 < uDims[a] ? i0[a] + 1 : i0[a];
+        f[a] = c - fl;
+    }
+    double c00 = mixD(voxelD(ivec3(i0.x, i0.y, i0.z)), voxelD(ivec3(i1.x, i0.y, i0.z)), f.x);
+    double c10 = mixD(voxelD(ivec3(i0.x, i1.y, i0.z)), voxelD(ivec3(i1.x, i1.y, i0.z)), f.x);
+    double c01 = mixD(voxelD(ivec3(i0.x, i0.y, i1.z)), voxelD(ivec3(i1.x, i0.y, i1.z)), f.x);
+    double c11 = mixD(voxelD(ivec3(i0.x, i1.y, i1.z)), voxelD(ivec3(i1.x, i1.y, i1.z)), f.x);
+    return mixD(mixD(c00, c10, f.y), mixD(c01, c11, f.y), f.z);
 }
 float maskVoxel(ivec3 i) { return float(texelFetch(uMask, i, 0).r != 0u ? 1.0 : 0.0); }
 float softMask(vec3 p) {
@@ -415,6 +455,50 @@ vec3 gViewDir;
 double gDepthOffset;
 double gDepthRate;
 
+// Empty-space skipping as integrate/segment_context.h walkVisibleCells: the brick of a sample is
+// floor((x + 0.5) / B) clamped (BrickWalk::brickAt, in float); a sample in a brick at skip
+// distance d lies in a cube of radius d - 1 of bricks the mode cannot see, so every cell up to the
+// ray's exit of that cube is removed whole. Only cells no mode can see are removed, and each brick
+// covers a one-voxel apron, so the image is the one without skipping.
+uint skipDistance(int region, vec3 p) {
+    float invB = 1.0 / float(uBrickSize);
+    ivec3 b;
+    for (int a = 0; a < 3; ++a) {
+        float c = (p[a] + 0.5) * invB;
+        int last = uBrickCounts[a] - 1;
+        b[a] = !(c >= 0.0) ? 0 : (c >= float(last) ? last : int(c));
+    }
+    return region == 0 ? texelFetch(uSkipContext, b, 0).r : texelFetch(uSkipFocal, b, 0).r;
+}
+// The first cell whose midpoint lies at or after the ray leaves bricks [b - r, b + r].
+int cellAfterCube(vec3 p, int r) {
+    float invB = 1.0 / float(uBrickSize);
+    vec3 oF = vec3(gO);
+    vec3 dF = vec3(gD);
+    double tExit = kInfD;
+    for (int a = 0; a < 3; ++a) {
+        int last = uBrickCounts[a] - 1;
+        float c = (p[a] + 0.5) * invB;
+        int ba = !(c >= 0.0) ? 0 : (c >= float(last) ? last : int(c));
+        double d = double(dF[a]);
+        if (d == 0.0LF) {
+            continue;
+        }
+        double inv = 1.0LF / d;
+        int plane = inv > 0.0LF ? ba + r + 1 : ba - r;
+        if (inv > 0.0LF ? plane > last : plane <= 0) {
+            continue;
+        }
+        double t = (double(uBrickSize) * double(plane) - 0.5LF - double(oF[a])) * inv;
+        tExit = t < tExit ? t : tExit;
+    }
+    if (!(tExit < kInfD)) {
+        return 2147483647;
+    }
+    double q = ceil(tExit / uStepMm - 0.5LF - gJitter);
+    return int(clamp(q, -2.0e9LF, 2.0e9LF));
+}
+
 // The emission-absorption loop of dvr and boundary (integrate/composite_loop.h, without the block
 // cache: it changes only the rounding of the sum). boundary: mask and silhouette; region 0/1.
 void compositeSegment(double a, double b, float factor, int region, bool boundary, bool shading) {
@@ -437,6 +521,14 @@ void compositeSegment(double a, double b, float factor, int region, bool boundar
             continue;
         }
         vec3 p = vec3(gO + mid * gD);
+        if (uSkip[region] != 0) {
+            uint d = skipDistance(region, p);
+            if (d != 0u) {
+                int next = cellAfterCube(p, int(d) - 1);
+                k = max(k, next - 1);  // the loop's ++k moves to `next`
+                continue;
+            }
+        }
         float m = 1.0;
         if (boundary) {
             if (uSoftMask != 0) {
@@ -506,6 +598,14 @@ void dmipSegment(double a, double b, float factor) {
             continue;
         }
         vec3 p = vec3(gO + mid * gD);
+        if (uSkip[0] != 0) {
+            uint d = skipDistance(0, p);
+            if (d != 0u) {
+                int next = cellAfterCube(p, int(d) - 1);
+                k = max(k, next - 1);
+                continue;
+            }
+        }
         if (!hardMask(p)) {
             continue;
         }
@@ -564,6 +664,73 @@ void mipSegment(double a, double b, float factor) {
     vec4 rgba = evaluateTf(1, best, bestP);
     float alpha = clamp(rgba.w * uMipOpacity * factor, 0.0, 1.0);
     addLayer(vec4(alpha * clamp(rgba.rgb, vec3(0.0), vec3(1.0)), alpha));
+}
+
+// integrate/iso.cpp: sign changes of f - v between consecutive samples (the entry is sample -1,
+// a hit when already above: a cap), refined by bisection on the sign, shaded by the headlight.
+bool isoSide(double t, float v) {
+    float f = sampleValue(vec3(gO + t * gD));
+    if (abs(f - v) <= uIsoBand) {
+        return sampleValueD(gO + t * gD) >= double(v);
+    }
+    return f >= v;
+}
+void isoHit(double t, int region, float opacity) {
+    vec3 p = vec3(gO + t * gD);
+    vec3 g = gradientWorld(p);
+    vec3 c = shadeHeadlight(uIsoColour[region], headlightCosine(g, gViewDir));
+    addLayer(vec4(opacity * clamp(c, vec3(0.0), vec3(1.0)), opacity));
+}
+void isoSegment(double a, double b, float factor, int region) {
+    precise float o = uIsoOpacity[region] * factor;
+    float opacity = min(max(o, 0.0), 1.0);
+    if (!(opacity > 0.0) || !(b > a)) {
+        return;
+    }
+    float v = uIsoValue[region];
+    double tolT = uIsoTolIndex / max(length(gD), 1.0e-30LF);
+    double prevT = a;
+    bool prevSide = isoSide(a, v);
+    if (prevSide) {
+        isoHit(a, region, opacity);
+        if (terminated()) {
+            return;
+        }
+    }
+    int first = cellOf(a);
+    int last = cellOf(b);
+    if (!(tau(last) < b)) {
+        --last;
+    }
+    for (int k = first; k <= last; ++k) {
+        double t0 = tau(k), t1 = tau(k + 1);
+        double lo = t0 > a ? t0 : a;
+        double hi = t1 < b ? t1 : b;
+        bool inner = t0 >= a && t1 <= b;
+        double len = inner ? uStepMm : hi - lo;
+        double mid = inner ? (double(k) + 0.5LF + gJitter) * uStepMm : 0.5LF * (lo + hi);
+        if (!(len > 0.0LF)) {
+            continue;
+        }
+        bool side = isoSide(mid, v);
+        if (side != prevSide) {
+            double bl = prevT, bh = mid;
+            for (int i = 0; i < 80 && bh - bl > tolT; ++i) {
+                double m = 0.5LF * (bl + bh);
+                if (isoSide(m, v) == prevSide) {
+                    bl = m;
+                } else {
+                    bh = m;
+                }
+            }
+            isoHit(0.5LF * (bl + bh), region, opacity);
+            if (terminated()) {
+                return;
+            }
+        }
+        prevT = mid;
+        prevSide = side;
+    }
 }
 
 // --- focal/focal_shape.cpp FocalShape::intersect, in the shape's unit frame ---
@@ -695,6 +862,8 @@ void contextSegment(double a, double b, float factor) {
         compositeSegment(a, b, factor, 0, true, uContextShading != 0);
     } else if (uContextMode == 1) {
         dmipSegment(a, b, factor);
+    } else if (uContextMode == 2) {
+        isoSegment(a, b, factor, 0);
     } else if (uContextMode == 3) {
         compositeSegment(a, b, factor, 0, false, uContextShading != 0);
     }
@@ -751,8 +920,10 @@ void main() {
             if (!terminated() && fOut > fIn) {
                 if (uFocalMode == 0) {
                     compositeSegment(fIn, fOut, 1.0, 1, false, uFocalShading != 0);
-                } else {
+                } else if (uFocalMode == 1) {
                     mipSegment(fIn, fOut, 1.0);
+                } else {
+                    isoSegment(fIn, fOut, 1.0, 1);
                 }
             }
             if (context && !terminated() && b > fOut) {

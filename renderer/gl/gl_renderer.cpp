@@ -14,6 +14,7 @@
 
 #include "renderer/core/camera.h"
 #include "renderer/features/brick_grid.h"
+#include "renderer/focal/focal_footprint.h"
 #include "renderer/focal/focal_shape.h"
 
 namespace focal::gl {
@@ -267,9 +268,6 @@ std::optional<std::string> GlRenderer::unsupported(const RenderInputs& in,
         return "debug view " + std::string(toString(s.debug)) + " is not in the GL shader yet";
     }
     const FocalShape* shape = CpuRenderer::activeShape(in, s);
-    if (shape != nullptr && s.focal.outlineWidthPx > 0.0f) {
-        return std::string("the focal outline is not in the GL shader yet");
-    }
     if (s.context.mode == ContextMode::Dmip && in.features != nullptr &&
         in.features->settings().contourSource == ContourSource::GradientMagnitude) {
         return std::string("dmip of |g| is not in the GL shader yet");
@@ -584,6 +582,27 @@ void GlRenderer::drawOnGpu(const RenderInputs& in, const RenderSettings& setting
                                       static_cast<std::size_t>(x)) *
                                      4];
             image.at(region.x0 + x, region.y0 + y) = vec4(p[0], p[1], p[2], p[3]);
+        }
+    }
+    // The focal outline: a 2D pass over the read-back pixels with the CPU's own rim (the
+    // footprint's exact ray test, focal/focal_footprint.h) and blend (CpuRenderer's overOutline).
+    const int outlineRadius = outlineRadiusPx(s.focal.outlineWidthPx);
+    if (shape != nullptr && outlineRadius > 0) {
+        const PixelMask rim = outlineRim(
+            focalFootprint(shape, *in.camera, image.width(), image.height(), outlineRadius),
+            image.width(), image.height(), s.focal.outlineWidthPx);
+        const float a = outlineOpacity(s.focal.outlineWidthPx);
+        const vec3 oc = s.focal.outlineColour;
+        const vec4 o(a * oc.x, a * oc.y, a * oc.z, a);
+        const float keep = 1.0f - o.w;
+        for (int y = region.y0; y < region.y1; ++y) {
+            for (int x = region.x0; x < region.x1; ++x) {
+                if (rim.test(x, y)) {
+                    const vec4 q = image.at(x, y);
+                    image.at(x, y) = vec4(o.x + keep * q.x, o.y + keep * q.y, o.z + keep * q.z,
+                                          std::fmin(o.w + keep * q.w, 1.0f));
+                }
+            }
         }
     }
     stats.frameMs = msSince(t0);

@@ -208,6 +208,7 @@ TEST_F(GlParity, SoftMaskOrthographicNoJitterAndLabels) {
     s.context.shading = true;
     s.sampling.jitter = false;
     s.sampling.stepMm = 0.7f;
+    s.focal.outlineWidthPx = 2.5f;
     TransferFunction focal = scene->focalTf;
     TfObject liver;
     liver.kind = TfObjectKind::Label;
@@ -230,7 +231,7 @@ TEST_F(GlParity, SoftMaskOrthographicNoJitterAndLabels) {
     ortho.targetMm = scene->volume->centreWorld();
     ortho.eyeMm += ortho.targetMm;
     in.camera = &ortho;
-    expectWithinTolerance(renderBoth(gpu, in, s), "soft mask, orthographic, labels");
+    expectWithinTolerance(renderBoth(gpu, in, s), "soft mask, orthographic, labels, outline");
 }
 
 TEST_F(GlParity, EditsGiveTheImageOfAFreshRenderer) {

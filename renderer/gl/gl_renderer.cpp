@@ -411,13 +411,22 @@ void GlRenderer::drawOnGpu(const RenderInputs& in, const RenderSettings& setting
     glUniform1ui(loc("uSeed"), s.sampling.seed);
     set1f("uTerminationEps", s.sampling.earlyTerminationEps);
     const FeatureVolumes* f = in.features;
-    const double gradEps = f != nullptr
-                               ? static_cast<double>(f->epsilon())
-                               : 1e-6 * static_cast<double>(vol.maxValue() - vol.minValue()) / sMin;
+    const bool gpuFeatures = m_gpuFeatures != nullptr &&
+                             m_gpuFeatures->volumeHash() == vol.contentHash() &&
+                             m_gpuFeatures->maskTexture() != 0;
+    const GLuint maskTex = gpuFeatures ? m_gpuFeatures->maskTexture() : t.mask;
+    const GLuint gradTex = gpuFeatures ? m_gpuFeatures->gradientTexture() : t.gradient;
+    double gradEps = 1e-6 * static_cast<double>(vol.maxValue() - vol.minValue()) / sMin;
+    if (gpuFeatures) {
+        gradEps = static_cast<double>(m_gpuFeatures->epsilon());
+    } else if (f != nullptr) {
+        gradEps = static_cast<double>(f->epsilon());
+    }
     set1f("uGradEps", static_cast<float>(gradEps));
-    set1f("uGradScale", f != nullptr ? f->gradientScale() : 0.0f);
-    set1i("uHasGradient", t.gradient != 0 ? 1 : 0);
-    set1i("uHasMask", t.mask != 0 ? 1 : 0);
+    set1f("uGradScale", gpuFeatures ? m_gpuFeatures->gradientScale()
+                                    : (f != nullptr ? f->gradientScale() : 0.0f));
+    set1i("uHasGradient", gradTex != 0 ? 1 : 0);
+    set1i("uHasMask", maskTex != 0 ? 1 : 0);
     set1i("uHasLabels", labelsUsable ? 1 : 0);
     const int skipOn[2] = {t.skipContext != 0 ? 1 : 0, t.skipFocal != 0 ? 1 : 0};
     glUniform1iv(loc("uSkip"), 2, skipOn);
@@ -487,8 +496,8 @@ void GlRenderer::drawOnGpu(const RenderInputs& in, const RenderSettings& setting
     };
     bind(0, t.volumeI, t.dummyI);
     bind(1, t.volumeF, t.dummyF);
-    bind(2, t.mask, t.dummyU);
-    bind(3, t.gradient, t.dummyI);
+    bind(2, maskTex, t.dummyU);
+    bind(3, gradTex, t.dummyI);
     bind(4, t.labels, t.dummyI);
     bind(5, t.skipContext, t.dummyU);
     bind(6, t.skipFocal, t.dummyU);

@@ -10,6 +10,7 @@
 
 #include "renderer/cpu/cpu_renderer.h"
 #include "renderer/gl/gl_context.h"
+#include "renderer/gl/gl_features.h"
 #include "renderer/renderer.h"
 
 namespace focal::gl {
@@ -31,6 +32,10 @@ public:
     // limits. Never throws.
     std::optional<std::string> unsupported(const RenderInputs& inputs,
                                            const RenderSettings& settings) const;
+    // Features built on the GPU (not owned; null: upload RenderInputs::features). When set and
+    // built from the frame's volume, its mask and gradient are what the frame reads, whatever
+    // RenderInputs::features holds.
+    void setGpuFeatures(const GlFeatureBuilder* features) { m_gpuFeatures = features; }
     // What drew the last frame: "gl" or "cpu (fall-back: <reason>)".
     const std::string& lastBackend() const { return m_lastBackend; }
     const GlContext& context() const { return m_context; }
@@ -42,6 +47,7 @@ private:
                    const PixelRegion& region, Image& image, FrameStats& stats);
 
     GlContext& m_context;
+    const GlFeatureBuilder* m_gpuFeatures = nullptr;
     unsigned m_program = 0;
     std::unique_ptr<Textures> m_tex;
     CpuRenderer m_fallback;

@@ -198,7 +198,7 @@ TEST_P(GlParityMatrix, EveryFrontShapeAndFocalMode) {
 INSTANTIATE_TEST_SUITE_P(ContextModes, GlParityMatrix,
                          ::testing::Values(ContextMode::Boundary, ContextMode::Dmip,
                                            ContextMode::Iso, ContextMode::Dvr, ContextMode::Off),
-                         [](const auto& info) { return std::string(toString(info.param)); });
+                         [](const auto& p) { return std::string(toString(p.param)); });
 
 TEST_F(GlParity, SoftMaskOrthographicNoJitterAndLabels) {
     FOCAL_REQUIRE_GL();
@@ -305,6 +305,47 @@ TEST_F(GlParity, SkippingOnEqualsOffBitForBit) {
         gpu.render(in, on, PixelRegion::whole(), a, st);
         gpu.render(in, off, PixelRegion::whole(), b, st);
         EXPECT_TRUE(bitIdentical(a, b)) << toString(m);
+    }
+}
+
+TEST_F(GlParity, GpuFeaturesGiveTheCpuFeaturesImage) {
+    FOCAL_REQUIRE_GL();
+    gl::GlRenderer gpu(*ctx);
+    gl::GlFeatureBuilder features(*ctx);
+    FeatureSettings fs;
+    fs.sigmaMm = 1.0;
+    fs.tauMode = TauMode::Percentile;
+    fs.tau = 85.0;
+    features.build(*scene->volume, fs);
+    gpu.setGpuFeatures(&features);
+    FeatureRequest req;
+    req.mask = true;
+    req.gradient = true;
+    const FeatureVolumesPtr cpuFeatures = FeatureVolumes::build(scene->volume, fs, req);
+    const FocalShape shape = shapeOf(ShapeKind::Ellipsoid, *scene->volume);
+    for (ContextMode m : {ContextMode::Boundary, ContextMode::Dmip}) {
+        RenderSettings s;
+        s.context.mode = m;
+        s.context.shading = true;
+        RenderInputs in = scene->inputs();
+        in.features = cpuFeatures.get();
+        in.bricks = nullptr;
+        in.focalShape = &shape;
+        Image a(96, 96), b(96, 96);
+        FrameStats st;
+        CpuRenderer cpu;
+        cpu.render(in, s, a, st);
+        in.features = nullptr;  // the GL frame reads the GPU's features alone
+        gpu.render(in, s, PixelRegion::whole(), b, st);
+        EXPECT_EQ(gpu.lastBackend(), "gl");
+        expectWithinTolerance(compare(a, b, std::vector<std::uint8_t>(96 * 96, 0)),
+                              std::string("GPU features, ") + std::string(toString(m)));
+        // The same GL frame from the CPU's features: bit for bit (the features are identical).
+        gl::GlRenderer plain(*ctx);
+        Image c(96, 96);
+        in.features = cpuFeatures.get();
+        plain.render(in, s, PixelRegion::whole(), c, st);
+        EXPECT_TRUE(bitIdentical(b, c)) << toString(m);
     }
 }
 

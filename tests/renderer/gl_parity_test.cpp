@@ -189,7 +189,7 @@ TEST_P(GlParityMatrix, EveryFrontShapeAndFocalMode) {
         }
     }
     std::printf(
-        "gl_parity %s: %d cases, worst mean %.4f/255, worst max %.3f/255, %llu rim "
+        "gl_parity %s: %d cases, worst mean %.2e/255, worst max %.2e/255, %llu rim "
         "pixels excluded (%s)\n",
         std::string(toString(m)).c_str(), cases, worstMean, worstMax,
         static_cast<unsigned long long>(rimExcluded), ctx->describe().c_str());

@@ -141,7 +141,8 @@ SkipTables skipTables(const BrickGrid& g, const RenderSettings& s, const Transfe
 struct GlRenderer::Textures {
     GLuint volumeI = 0, volumeF = 0, mask = 0, gradient = 0, labels = 0, out = 0;
     GLuint dummyI = 0, dummyF = 0, dummyU = 0;
-    GLuint skipContext = 0, skipFocal = 0;
+    GLuint skipContext = 0, skipFocal = 0, magnitude = 0;
+    std::shared_ptr<const FeatureVolumes::Magnitude> magnitudePart;
     std::array<GLuint, 4> ssbo{};
     const Volume* volume = nullptr;
     std::uint64_t volumeHash = 0;
@@ -192,8 +193,14 @@ std::optional<std::string> GlRenderer::unsupported(const RenderInputs& in,
     if (s.sampling.reference) {
         return "the reference mode (double precision) runs on the CPU only";
     }
-    if (s.debug != DebugView::None) {
-        return "debug view " + std::string(toString(s.debug)) + " is not in the GL shader yet";
+    if (s.debug == DebugView::BrickOccupancy || s.debug == DebugView::SamplesPerPixel) {
+        return "debug view " + std::string(toString(s.debug)) +
+               " (it counts the CPU walk's bricks and cells)";
+    }
+    const FeatureVolumes* f = in.features;
+    if ((s.debug == DebugView::GradientMagnitude && (f == nullptr || !f->hasMagnitude())) ||
+        (s.debug == DebugView::Mask && (f == nullptr || !f->hasMask()))) {
+        return "debug view " + std::string(toString(s.debug)) + " without its feature";
     }
     if (s.context.mode == ContextMode::Dmip && in.features != nullptr &&
         in.features->settings().contourSource == ContourSource::GradientMagnitude) {
@@ -363,6 +370,14 @@ void GlRenderer::drawOnGpu(const RenderInputs& in, const RenderSettings& setting
     };
     skipTexture(t.skipContext, skip.context);
     skipTexture(t.skipFocal, skip.focal);
+    if (s.debug == DebugView::GradientMagnitude && in.features != nullptr &&
+        in.features->magnitudePart() != t.magnitudePart) {
+        deleteTexture(t.magnitude);
+        t.magnitudePart = nullptr;
+        t.magnitude = texture3d(GL_R32F, n.x, n.y, n.z, GL_RED, GL_FLOAT,
+                                in.features->magnitudeData(), 4, "uploading |g|");
+        t.magnitudePart = in.features->magnitudePart();
+    }
 
     glUseProgram(m_program);
     auto loc = [&](const char* name) { return glGetUniformLocation(m_program, name); };
@@ -483,6 +498,12 @@ void GlRenderer::drawOnGpu(const RenderInputs& in, const RenderSettings& setting
         set1f("uIsoBand", static_cast<float>(2.0 * (u * extent * (hi - lo) + 15.0 * u * m)));
         set1d("uIsoTolIndex", 1e-4);
     }
+    set1i("uDebug", s.debug == DebugView::Depth               ? 1
+                    : s.debug == DebugView::GradientMagnitude ? 2
+                    : s.debug == DebugView::Mask              ? 3
+                                                              : 0);
+    const float maxMag = in.features != nullptr ? in.features->maxMagnitude() : 0.0f;
+    set1d("uInvMaxMagnitude", maxMag > 0.0f ? 1.0 / static_cast<double>(maxMag) : 1.0);
     const LightingSettings& l = s.lighting;
     set1f("uAmbient", l.ambient);
     set1f("uDiffuse", l.diffuse);
@@ -501,6 +522,7 @@ void GlRenderer::drawOnGpu(const RenderInputs& in, const RenderSettings& setting
     bind(4, t.labels, t.dummyI);
     bind(5, t.skipContext, t.dummyU);
     bind(6, t.skipFocal, t.dummyU);
+    bind(7, t.magnitude, t.dummyF);
     glBindImageTexture(0, t.out, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA32F);
     stats.setupMs = msSince(t0);
     const auto tTrace = std::chrono::steady_clock::now();

@@ -349,18 +349,35 @@ TEST_F(GlParity, GpuFeaturesGiveTheCpuFeaturesImage) {
     }
 }
 
+TEST_F(GlParity, DebugViewsDepthGradientAndMask) {
+    FOCAL_REQUIRE_GL();
+    gl::GlRenderer gpu(*ctx);
+    const FocalShape shape = shapeOf(ShapeKind::Box, *scene->volume);
+    for (DebugView view : {DebugView::Depth, DebugView::GradientMagnitude, DebugView::Mask}) {
+        for (ContextMode m : {ContextMode::Boundary, ContextMode::Iso, ContextMode::Off}) {
+            RenderSettings s;
+            s.debug = view;
+            s.context.mode = m;
+            RenderInputs in = scene->inputs();
+            in.focalShape = &shape;
+            expectWithinTolerance(renderBoth(gpu, in, s, 96),
+                                  std::string(toString(view)) + " / " + std::string(toString(m)));
+        }
+    }
+}
+
 TEST_F(GlParity, UnsupportedSettingsFallBackToTheCpuImage) {
     FOCAL_REQUIRE_GL();
     gl::GlRenderer gpu(*ctx);
     RenderSettings s;
-    s.debug = DebugView::Depth;
+    s.debug = DebugView::SamplesPerPixel;
     RenderInputs in = scene->inputs();
     Image a(48, 48), b(48, 48);
     FrameStats st;
     CpuRenderer cpu;
     cpu.render(in, s, a, st);
     gpu.render(in, s, PixelRegion::whole(), b, st);
-    EXPECT_NE(gpu.lastBackend().find("cpu (fall-back: debug view depth"), std::string::npos)
+    EXPECT_NE(gpu.lastBackend().find("cpu (fall-back: debug view samples"), std::string::npos)
         << gpu.lastBackend();
     EXPECT_TRUE(bitIdentical(a, b));
 }

@@ -16,6 +16,7 @@ layout(binding = 4) uniform isampler3D uLabels;   // label volume (R16I)
 // to the nearest such brick (features/brick_grid.h brickSkipDistances); context, focal.
 layout(binding = 5) uniform usampler3D uSkipContext;
 layout(binding = 6) uniform usampler3D uSkipFocal;
+layout(binding = 7) uniform sampler3D uMagnitude;  // |g| (R32F), for the |g| debug view only
 
 // Transfer functions (classify/transfer_function.cpp TransferFunction::evaluate): per region a
 // header, its control points and its interval objects; label objects resolved per label.
@@ -62,6 +63,9 @@ uniform int uHasGradient;
 uniform int uHasMask;
 uniform int uHasLabels;
 uniform int uSkip[2];  // per region: walk the skip table
+// Debug views (integrate/debug.cpp): 0 none, 1 first-hit depth, 2 |g| MIP, 3 mask MIP.
+uniform int uDebug;
+uniform double uInvMaxMagnitude;
 uniform int uBrickSize;
 uniform ivec3 uBrickCounts;
 // Modes: context 0 boundary, 1 dmip, 2 iso, 3 dvr, 4 off; focal 0 dvr, 1 mip, 2 iso.
@@ -434,9 +438,16 @@ int cellOf(double t) {
     return k;
 }
 
-// Front-to-back accumulation (classify/compositing.h AccumulatorT).
+// Front-to-back accumulation (classify/compositing.h AccumulatorT), and the first hit: the
+// first t where T falls to 0.5 or below (RayRecord::firstHitT; an iso hit counts at once).
 vec3 gColour;
 float gT;
+double gFirstHit;
+void noteHit(double t) {
+    if (gFirstHit >= kInfD && gT <= 0.5) {
+        gFirstHit = t;
+    }
+}
 void addSample(vec3 c, float alpha) {
     precise float w = gT * alpha;
     gColour += w * c;
@@ -569,6 +580,7 @@ void compositeSegment(double a, double b, float factor, int region, bool boundar
             col = shadeHeadlight(col, headlightCosine(g, gViewDir));
         }
         addSample(col, alpha);
+        noteHit(mid);
         if (terminated()) {
             return;
         }
@@ -587,6 +599,7 @@ void dmipSegment(double a, double b, float factor) {
     }
     float invWidth = 1.0 / (uDmipHi - uDmipLo);
     float best = 0.0;
+    double bestT = kInfD;
     for (int k = first; k <= last; ++k) {
         double t0 = tau(k), t1 = tau(k + 1);
         double lo = t0 > a ? t0 : a;
@@ -617,6 +630,7 @@ void dmipSegment(double a, double b, float factor) {
         precise float val = w * (1.0 - uDmipKd * depth);
         if (val > best) {
             best = val;
+            bestT = mid;
         }
     }
     if (!(best > 0.0)) {
@@ -625,6 +639,7 @@ void dmipSegment(double a, double b, float factor) {
     vec3 colour = mix(uDmipColourLo, uDmipColourHi, best);
     float alpha = clamp(best * uDmipOpacity * factor, 0.0, 1.0);
     addLayer(vec4(alpha * clamp(colour, vec3(0.0), vec3(1.0)), alpha));
+    noteHit(bestT);
 }
 
 // integrate/mip.cpp: the focal maximum, classified by the focal TF, one layer.
@@ -639,6 +654,7 @@ void mipSegment(double a, double b, float factor) {
     }
     float best = uintBitsToFloat(0xff800000u);  // -inf
     vec3 bestP = vec3(0.0);
+    double bestT = kInfD;
     bool found = false;
     for (int k = first; k <= last; ++k) {
         double t0 = tau(k), t1 = tau(k + 1);
@@ -655,6 +671,7 @@ void mipSegment(double a, double b, float factor) {
         if (f > best) {
             best = f;
             bestP = p;
+            bestT = mid;
             found = true;
         }
     }
@@ -664,6 +681,7 @@ void mipSegment(double a, double b, float factor) {
     vec4 rgba = evaluateTf(1, best, bestP);
     float alpha = clamp(rgba.w * uMipOpacity * factor, 0.0, 1.0);
     addLayer(vec4(alpha * clamp(rgba.rgb, vec3(0.0), vec3(1.0)), alpha));
+    noteHit(bestT);
 }
 
 // integrate/iso.cpp: sign changes of f - v between consecutive samples (the entry is sample -1,
@@ -676,6 +694,9 @@ bool isoSide(double t, float v) {
     return f >= v;
 }
 void isoHit(double t, int region, float opacity) {
+    if (gFirstHit >= kInfD) {
+        gFirstHit = t;
+    }
     vec3 p = vec3(gO + t * gD);
     vec3 g = gradientWorld(p);
     vec3 c = shadeHeadlight(uIsoColour[region], headlightCosine(g, gViewDir));
@@ -857,6 +878,50 @@ dvec2 clipBox(dvec3 o, dvec3 d) {
     return dvec2(t0, t1);
 }
 
+// The |g| or mask MIP of a segment (integrate/debug.cpp), every cell, stopping at 1.
+float debugMip(double a, double b, float best) {
+    if (!(b > a)) {
+        return best;
+    }
+    int first = cellOf(a);
+    int last = cellOf(b);
+    if (!(tau(last) < b)) {
+        --last;
+    }
+    for (int k = first; k <= last && best < 1.0; ++k) {
+        double t0 = tau(k), t1 = tau(k + 1);
+        double lo = t0 > a ? t0 : a;
+        double hi = t1 < b ? t1 : b;
+        bool inner = t0 >= a && t1 <= b;
+        double len = inner ? uStepMm : hi - lo;
+        double mid = inner ? (double(k) + 0.5LF + gJitter) * uStepMm : 0.5LF * (lo + hi);
+        if (!(len > 0.0LF)) {
+            continue;
+        }
+        vec3 p = vec3(gO + mid * gD);
+        float v = 0.0;
+        if (uDebug == 2) {
+            ivec3 i0, i1;
+            vec3 f;
+            corners(p, i0, i1, f);
+            float c00 = mixP(texelFetch(uMagnitude, ivec3(i0.x, i0.y, i0.z), 0).r,
+                             texelFetch(uMagnitude, ivec3(i1.x, i0.y, i0.z), 0).r, f.x);
+            float c10 = mixP(texelFetch(uMagnitude, ivec3(i0.x, i1.y, i0.z), 0).r,
+                             texelFetch(uMagnitude, ivec3(i1.x, i1.y, i0.z), 0).r, f.x);
+            float c01 = mixP(texelFetch(uMagnitude, ivec3(i0.x, i0.y, i1.z), 0).r,
+                             texelFetch(uMagnitude, ivec3(i1.x, i0.y, i1.z), 0).r, f.x);
+            float c11 = mixP(texelFetch(uMagnitude, ivec3(i0.x, i1.y, i1.z), 0).r,
+                             texelFetch(uMagnitude, ivec3(i1.x, i1.y, i1.z), 0).r, f.x);
+            v = float(double(mixP(mixP(c00, c10, f.y), mixP(c01, c11, f.y), f.z)) *
+                      uInvMaxMagnitude);
+        } else {
+            v = hardMask(p) ? 1.0 : 0.0;
+        }
+        best = max(best, v);
+    }
+    return best;
+}
+
 void contextSegment(double a, double b, float factor) {
     if (uContextMode == 0) {
         compositeSegment(a, b, factor, 0, true, uContextShading != 0);
@@ -895,6 +960,9 @@ void main() {
     gJitter = uJitter != 0 ? double(pixelJitter(uint(px.x), uint(px.y))) : 0.0LF;
     gColour = vec3(0.0);
     gT = 1.0;
+    gFirstHit = kInfD;
+    int segments = 0;
+    float debugBest = 0.0;
 
     // focal/segments.cpp buildSegments.
     dvec2 box = clipBox(gO, gD);
@@ -909,15 +977,29 @@ void main() {
             fOut = min(f.y, b);
             hasFocal = fOut > fIn;
         }
+        bool mipView = uDebug == 2 || uDebug == 3;
         if (!hasFocal) {
             if (context) {
-                contextSegment(a, b, 1.0);
+                ++segments;
+                if (mipView) {
+                    debugBest = debugMip(a, b, debugBest);
+                } else {
+                    contextSegment(a, b, 1.0);
+                }
             }
         } else {
             if (context && uFront != 3 && fIn > a) {
-                contextSegment(a, fIn, uFront == 2 ? clamp(uGhost, 0.0, 1.0) : 1.0);
+                ++segments;
+                if (mipView) {
+                    debugBest = debugMip(a, fIn, debugBest);
+                } else {
+                    contextSegment(a, fIn, uFront == 2 ? clamp(uGhost, 0.0, 1.0) : 1.0);
+                }
             }
-            if (!terminated() && fOut > fIn) {
+            ++segments;
+            if (mipView) {
+                debugBest = debugMip(fIn, fOut, debugBest);
+            } else if (!terminated() && fOut > fIn) {
                 if (uFocalMode == 0) {
                     compositeSegment(fIn, fOut, 1.0, 1, false, uFocalShading != 0);
                 } else if (uFocalMode == 1) {
@@ -926,10 +1008,30 @@ void main() {
                     isoSegment(fIn, fOut, 1.0, 1);
                 }
             }
-            if (context && !terminated() && b > fOut) {
-                contextSegment(fOut, b, 1.0);
+            if (context && b > fOut) {
+                ++segments;
+                if (mipView) {
+                    debugBest = debugMip(fOut, b, debugBest);
+                } else if (!terminated()) {
+                    contextSegment(fOut, b, 1.0);
+                }
             }
         }
+    }
+    if (uDebug != 0) {
+        // An opaque grey level (integrate/debug.cpp); transparent where the ray has no segment
+        // (or, for depth, no hit).
+        float grey = -1.0;
+        if (uDebug == 1 && gFirstHit < kInfD) {
+            double dd = gDepthOffset + gFirstHit * gDepthRate;
+            double depth = !(dd >= 0.0LF) ? 0.0LF : (dd > 1.0LF ? 1.0LF : dd);
+            grey = float(1.0LF - depth);
+        } else if (uDebug != 1 && segments > 0) {
+            grey = debugBest;
+        }
+        vec4 outDebug = grey >= 0.0 ? vec4(vec3(clamp(grey, 0.0, 1.0)), 1.0) : vec4(0.0);
+        imageStore(uOut, local, outDebug);
+        return;
     }
     // AccumulatorT::result: 0 <= C <= 1 - T.
     float t = clamp(gT, 0.0, 1.0);

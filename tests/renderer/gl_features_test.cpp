@@ -13,22 +13,11 @@
 #include "io/volume_loader.h"
 #include "renderer/features/feature_volumes.h"
 #include "renderer/synthetic/phantom.h"
+#include "tests/renderer/gl_test_context.h"
 #include "tests/test_util.h"
 
 namespace focal::test {
 namespace {
-
-gl::GlContext* sharedContext() {
-    static std::unique_ptr<gl::GlContext> context = [] {
-        try {
-            return gl::GlContext::createHeadless();
-        } catch (const gl::GlError& e) {
-            std::fprintf(stderr, "gl_features: no GL context: %s\n", e.what());
-            return std::unique_ptr<gl::GlContext>();
-        }
-    }();
-    return context.get();
-}
 
 struct Agreement {
     double dice = 1.0;
@@ -80,10 +69,7 @@ void expectAgreement(gl::GlFeatureBuilder& gpu, const VolumePtr& v, const Featur
 }
 
 TEST(GlFeatures, PhantomMatchesTheCpuFeatures) {
-    gl::GlContext* ctx = sharedContext();
-    if (ctx == nullptr) {
-        GTEST_SKIP() << "no headless OpenGL 4.3 context (EGL): GL tests skipped";
-    }
+    FOCAL_REQUIRE_GL();
     const auto ph =
         synthetic::makeAbdominalPhantom(synthetic::phantomOptionsForDims(ivec3(64, 64, 32)));
     gl::GlFeatureBuilder gpu(*ctx);
@@ -104,10 +90,7 @@ TEST(GlFeatures, PhantomMatchesTheCpuFeatures) {
 }
 
 TEST(GlFeatures, ATauChangeDoesNotRecomputeTheGradient) {
-    gl::GlContext* ctx = sharedContext();
-    if (ctx == nullptr) {
-        GTEST_SKIP() << "no headless OpenGL 4.3 context (EGL): GL tests skipped";
-    }
+    FOCAL_REQUIRE_GL();
     const auto ph =
         synthetic::makeAbdominalPhantom(synthetic::phantomOptionsForDims(ivec3(48, 48, 24)));
     gl::GlFeatureBuilder gpu(*ctx);
@@ -131,10 +114,7 @@ TEST(GlFeatures, ATauChangeDoesNotRecomputeTheGradient) {
 
 TEST(GlFeatures, LiverCtMatchesTheCpuFeatures) {
     FOCAL_REQUIRE_DATA(data);
-    gl::GlContext* ctx = sharedContext();
-    if (ctx == nullptr) {
-        GTEST_SKIP() << "no headless OpenGL 4.3 context (EGL): GL tests skipped";
-    }
+    FOCAL_REQUIRE_GL();
     const VolumePtr v = io::loadVolume((data / "liver_ct_3dircadb1_17").string());
     gl::GlFeatureBuilder gpu(*ctx);
     FeatureSettings s;

@@ -13,28 +13,11 @@
 #include "renderer/core/camera.h"
 #include "renderer/focal/focal_shape.h"
 #include "renderer/gl/gl_renderer.h"
+#include "tests/renderer/gl_test_context.h"
 #include "tests/renderer/render_scene.h"
 
 namespace focal::test {
 namespace {
-
-gl::GlContext* sharedContext() {
-    static std::unique_ptr<gl::GlContext> context = [] {
-        try {
-            return gl::GlContext::createHeadless();
-        } catch (const gl::GlError& e) {
-            std::fprintf(stderr, "gl_parity: no GL context: %s\n", e.what());
-            return std::unique_ptr<gl::GlContext>();
-        }
-    }();
-    return context.get();
-}
-
-#define FOCAL_REQUIRE_GL()                                                        \
-    gl::GlContext* ctx = sharedContext();                                         \
-    if (ctx == nullptr) {                                                         \
-        GTEST_SKIP() << "no headless OpenGL 4.3 context (EGL): GL tests skipped"; \
-    }
 
 struct Parity {
     double covered = 0;

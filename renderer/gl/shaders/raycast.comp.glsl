@@ -152,15 +152,20 @@ vec3 mixP3(vec3 a, vec3 b, float t) {
     precise vec3 r = a + t * d;
     return r;
 }
+// The nested lerps of core/trilinear.h over FETCH(ivec3) at the corners i0, i1 with fractions
+// f: x pairs, then y, then z (one definition for every field the shader samples).
+#define TRILINEAR_BLEND(T, MIX, FETCH)                                                   \
+    T c00 = MIX(FETCH(ivec3(i0.x, i0.y, i0.z)), FETCH(ivec3(i1.x, i0.y, i0.z)), f.x); \
+    T c10 = MIX(FETCH(ivec3(i0.x, i1.y, i0.z)), FETCH(ivec3(i1.x, i1.y, i0.z)), f.x); \
+    T c01 = MIX(FETCH(ivec3(i0.x, i0.y, i1.z)), FETCH(ivec3(i1.x, i0.y, i1.z)), f.x); \
+    T c11 = MIX(FETCH(ivec3(i0.x, i1.y, i1.z)), FETCH(ivec3(i1.x, i1.y, i1.z)), f.x); \
+    return MIX(MIX(c00, c10, f.y), MIX(c01, c11, f.y), f.z)
+
 float sampleValue(vec3 p) {
     ivec3 i0, i1;
     vec3 f;
     corners(p, i0, i1, f);
-    float c00 = mixP(voxel(ivec3(i0.x, i0.y, i0.z)), voxel(ivec3(i1.x, i0.y, i0.z)), f.x);
-    float c10 = mixP(voxel(ivec3(i0.x, i1.y, i0.z)), voxel(ivec3(i1.x, i1.y, i0.z)), f.x);
-    float c01 = mixP(voxel(ivec3(i0.x, i0.y, i1.z)), voxel(ivec3(i1.x, i0.y, i1.z)), f.x);
-    float c11 = mixP(voxel(ivec3(i0.x, i1.y, i1.z)), voxel(ivec3(i1.x, i1.y, i1.z)), f.x);
-    return mixP(mixP(c00, c10, f.y), mixP(c01, c11, f.y), f.z);
+    TRILINEAR_BLEND(float, mixP, voxel);
 }
 // The double path's f (VoxelSampler<V, double>), for iso's decisions near v.
 double voxelD(ivec3 i) {
@@ -182,22 +187,14 @@ double sampleValueD(dvec3 p) {
         i1[a] = i0[a] + 1 < uDims[a] ? i0[a] + 1 : i0[a];
         f[a] = c - fl;
     }
-    double c00 = mixD(voxelD(ivec3(i0.x, i0.y, i0.z)), voxelD(ivec3(i1.x, i0.y, i0.z)), f.x);
-    double c10 = mixD(voxelD(ivec3(i0.x, i1.y, i0.z)), voxelD(ivec3(i1.x, i1.y, i0.z)), f.x);
-    double c01 = mixD(voxelD(ivec3(i0.x, i0.y, i1.z)), voxelD(ivec3(i1.x, i0.y, i1.z)), f.x);
-    double c11 = mixD(voxelD(ivec3(i0.x, i1.y, i1.z)), voxelD(ivec3(i1.x, i1.y, i1.z)), f.x);
-    return mixD(mixD(c00, c10, f.y), mixD(c01, c11, f.y), f.z);
+    TRILINEAR_BLEND(double, mixD, voxelD);
 }
 float maskVoxel(ivec3 i) { return float(texelFetch(uMask, i, 0).r != 0u ? 1.0 : 0.0); }
 float softMask(vec3 p) {
     ivec3 i0, i1;
     vec3 f;
     corners(p, i0, i1, f);
-    float c00 = mixP(maskVoxel(ivec3(i0.x, i0.y, i0.z)), maskVoxel(ivec3(i1.x, i0.y, i0.z)), f.x);
-    float c10 = mixP(maskVoxel(ivec3(i0.x, i1.y, i0.z)), maskVoxel(ivec3(i1.x, i1.y, i0.z)), f.x);
-    float c01 = mixP(maskVoxel(ivec3(i0.x, i0.y, i1.z)), maskVoxel(ivec3(i1.x, i0.y, i1.z)), f.x);
-    float c11 = mixP(maskVoxel(ivec3(i0.x, i1.y, i1.z)), maskVoxel(ivec3(i1.x, i1.y, i1.z)), f.x);
-    return mixP(mixP(c00, c10, f.y), mixP(c01, c11, f.y), f.z);
+    TRILINEAR_BLEND(float, mixP, maskVoxel);
 }
 // features/feature_volumes.h maskNearest: round half up, clamped.
 int nearestIndex(float x, int n) {
@@ -216,11 +213,14 @@ vec3 featureGradient(vec3 p) {
     ivec3 i0, i1;
     vec3 f;
     corners(p, i0, i1, f);
-    vec3 c00 = mixP3(gradVoxel(ivec3(i0.x, i0.y, i0.z)), gradVoxel(ivec3(i1.x, i0.y, i0.z)), f.x);
-    vec3 c10 = mixP3(gradVoxel(ivec3(i0.x, i1.y, i0.z)), gradVoxel(ivec3(i1.x, i1.y, i0.z)), f.x);
-    vec3 c01 = mixP3(gradVoxel(ivec3(i0.x, i0.y, i1.z)), gradVoxel(ivec3(i1.x, i0.y, i1.z)), f.x);
-    vec3 c11 = mixP3(gradVoxel(ivec3(i0.x, i1.y, i1.z)), gradVoxel(ivec3(i1.x, i1.y, i1.z)), f.x);
-    return mixP3(mixP3(c00, c10, f.y), mixP3(c01, c11, f.y), f.z);
+    TRILINEAR_BLEND(vec3, mixP3, gradVoxel);
+}
+float magnitudeVoxel(ivec3 i) { return texelFetch(uMagnitude, i, 0).r; }
+float sampleMagnitude(vec3 p) {
+    ivec3 i0, i1;
+    vec3 f;
+    corners(p, i0, i1, f);
+    TRILINEAR_BLEND(float, mixP, magnitudeVoxel);
 }
 // integrate/segment_context.h gradientWorld: the feature gradient, else central differences.
 vec3 gradientWorld(vec3 p) {
@@ -438,6 +438,29 @@ int cellOf(double t) {
     return k;
 }
 
+// The cells meeting [a, b) (RayLattice::cells): first contains a, last is the last with tau < b.
+void cellRange(double a, double b, out int first, out int last) {
+    first = cellOf(a);
+    last = cellOf(b);
+    if (!(tau(last) < b)) {
+        --last;
+    }
+}
+// Cell k clipped to [a, b) (RayLattice::cell): its midpoint and length; false when it is empty.
+bool latticeCell(int k, double a, double b, out double mid, out double len) {
+    double t0 = tau(k), t1 = tau(k + 1);
+    if (t0 >= a && t1 <= b) {
+        len = uStepMm;
+        mid = (double(k) + 0.5LF + gJitter) * uStepMm;
+    } else {
+        double lo = t0 > a ? t0 : a;
+        double hi = t1 < b ? t1 : b;
+        len = hi - lo;
+        mid = 0.5LF * (lo + hi);
+    }
+    return len > 0.0LF;
+}
+
 // Front-to-back accumulation (classify/compositing.h AccumulatorT), and the first hit: the
 // first t where T falls to 0.5 or below (RayRecord::firstHitT; an iso hit counts at once).
 vec3 gColour;
@@ -516,19 +539,12 @@ void compositeSegment(double a, double b, float factor, int region, bool boundar
     if (!(factor > 0.0) || !(b > a)) {
         return;
     }
-    int first = cellOf(a);
-    int last = cellOf(b);
-    if (!(tau(last) < b)) {
-        --last;
-    }
+    int first, last;
+    cellRange(a, b, first, last);
     double invHRef = 1.0LF / double(uHRef[region]);
     for (int k = first; k <= last; ++k) {
-        double t0 = tau(k), t1 = tau(k + 1);
-        double lo = t0 > a ? t0 : a;
-        double hi = t1 < b ? t1 : b;
-        double len = (t0 >= a && t1 <= b) ? uStepMm : hi - lo;
-        double mid = (t0 >= a && t1 <= b) ? (double(k) + 0.5LF + gJitter) * uStepMm : 0.5LF * (lo + hi);
-        if (!(len > 0.0LF)) {
+        double mid, len;
+        if (!latticeCell(k, a, b, mid, len)) {
             continue;
         }
         vec3 p = vec3(gO + mid * gD);
@@ -592,22 +608,14 @@ void dmipSegment(double a, double b, float factor) {
     if (uHasMask == 0 || !(b > a)) {
         return;
     }
-    int first = cellOf(a);
-    int last = cellOf(b);
-    if (!(tau(last) < b)) {
-        --last;
-    }
+    int first, last;
+    cellRange(a, b, first, last);
     float invWidth = 1.0 / (uDmipHi - uDmipLo);
     float best = 0.0;
     double bestT = kInfD;
     for (int k = first; k <= last; ++k) {
-        double t0 = tau(k), t1 = tau(k + 1);
-        double lo = t0 > a ? t0 : a;
-        double hi = t1 < b ? t1 : b;
-        bool inner = t0 >= a && t1 <= b;
-        double len = inner ? uStepMm : hi - lo;
-        double mid = inner ? (double(k) + 0.5LF + gJitter) * uStepMm : 0.5LF * (lo + hi);
-        if (!(len > 0.0LF)) {
+        double mid, len;
+        if (!latticeCell(k, a, b, mid, len)) {
             continue;
         }
         vec3 p = vec3(gO + mid * gD);
@@ -647,23 +655,15 @@ void mipSegment(double a, double b, float factor) {
     if (!(b > a)) {
         return;
     }
-    int first = cellOf(a);
-    int last = cellOf(b);
-    if (!(tau(last) < b)) {
-        --last;
-    }
+    int first, last;
+    cellRange(a, b, first, last);
     float best = uintBitsToFloat(0xff800000u);  // -inf
     vec3 bestP = vec3(0.0);
     double bestT = kInfD;
     bool found = false;
     for (int k = first; k <= last; ++k) {
-        double t0 = tau(k), t1 = tau(k + 1);
-        double lo = t0 > a ? t0 : a;
-        double hi = t1 < b ? t1 : b;
-        bool inner = t0 >= a && t1 <= b;
-        double len = inner ? uStepMm : hi - lo;
-        double mid = inner ? (double(k) + 0.5LF + gJitter) * uStepMm : 0.5LF * (lo + hi);
-        if (!(len > 0.0LF)) {
+        double mid, len;
+        if (!latticeCell(k, a, b, mid, len)) {
             continue;
         }
         vec3 p = vec3(gO + mid * gD);
@@ -718,19 +718,11 @@ void isoSegment(double a, double b, float factor, int region) {
             return;
         }
     }
-    int first = cellOf(a);
-    int last = cellOf(b);
-    if (!(tau(last) < b)) {
-        --last;
-    }
+    int first, last;
+    cellRange(a, b, first, last);
     for (int k = first; k <= last; ++k) {
-        double t0 = tau(k), t1 = tau(k + 1);
-        double lo = t0 > a ? t0 : a;
-        double hi = t1 < b ? t1 : b;
-        bool inner = t0 >= a && t1 <= b;
-        double len = inner ? uStepMm : hi - lo;
-        double mid = inner ? (double(k) + 0.5LF + gJitter) * uStepMm : 0.5LF * (lo + hi);
-        if (!(len > 0.0LF)) {
+        double mid, len;
+        if (!latticeCell(k, a, b, mid, len)) {
             continue;
         }
         bool side = isoSide(mid, v);
@@ -883,37 +875,17 @@ float debugMip(double a, double b, float best) {
     if (!(b > a)) {
         return best;
     }
-    int first = cellOf(a);
-    int last = cellOf(b);
-    if (!(tau(last) < b)) {
-        --last;
-    }
+    int first, last;
+    cellRange(a, b, first, last);
     for (int k = first; k <= last && best < 1.0; ++k) {
-        double t0 = tau(k), t1 = tau(k + 1);
-        double lo = t0 > a ? t0 : a;
-        double hi = t1 < b ? t1 : b;
-        bool inner = t0 >= a && t1 <= b;
-        double len = inner ? uStepMm : hi - lo;
-        double mid = inner ? (double(k) + 0.5LF + gJitter) * uStepMm : 0.5LF * (lo + hi);
-        if (!(len > 0.0LF)) {
+        double mid, len;
+        if (!latticeCell(k, a, b, mid, len)) {
             continue;
         }
         vec3 p = vec3(gO + mid * gD);
         float v = 0.0;
         if (uDebug == 2) {
-            ivec3 i0, i1;
-            vec3 f;
-            corners(p, i0, i1, f);
-            float c00 = mixP(texelFetch(uMagnitude, ivec3(i0.x, i0.y, i0.z), 0).r,
-                             texelFetch(uMagnitude, ivec3(i1.x, i0.y, i0.z), 0).r, f.x);
-            float c10 = mixP(texelFetch(uMagnitude, ivec3(i0.x, i1.y, i0.z), 0).r,
-                             texelFetch(uMagnitude, ivec3(i1.x, i1.y, i0.z), 0).r, f.x);
-            float c01 = mixP(texelFetch(uMagnitude, ivec3(i0.x, i0.y, i1.z), 0).r,
-                             texelFetch(uMagnitude, ivec3(i1.x, i0.y, i1.z), 0).r, f.x);
-            float c11 = mixP(texelFetch(uMagnitude, ivec3(i0.x, i1.y, i1.z), 0).r,
-                             texelFetch(uMagnitude, ivec3(i1.x, i1.y, i1.z), 0).r, f.x);
-            v = float(double(mixP(mixP(c00, c10, f.y), mixP(c01, c11, f.y), f.z)) *
-                      uInvMaxMagnitude);
+            v = float(double(sampleMagnitude(p)) * uInvMaxMagnitude);
         } else {
             v = hardMask(p) ? 1.0 : 0.0;
         }

@@ -12,8 +12,6 @@ add_library(focal_cli STATIC
     cli/convert_command.cpp
     cli/render_command.cpp
     cli/compare_command.cpp
-    cli/compare.cpp
-    cli/preset_scene.cpp
     cli/stress_scenes.cpp
     cli/stress_command.cpp
     cli/bench_report.cpp
@@ -21,14 +19,16 @@ add_library(focal_cli STATIC
     cli/backend.cpp
 )
 target_include_directories(focal_cli PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(focal_cli PUBLIC focal_io focal_renderer CLI11::CLI11 PRIVATE focal_warnings)
+target_link_libraries(focal_cli PUBLIC focal_app_core focal_io focal_renderer CLI11::CLI11 PRIVATE focal_warnings)
 if(FOCAL_BUILD_GL)
     target_link_libraries(focal_cli PUBLIC focal_renderer_gl)
     target_compile_definitions(focal_cli PRIVATE FOCAL_HAVE_GL)
 endif()
 
 # focal_app_core: the workbench's testable logic (AppState, undo, camera controller, slice <-> world,
-# scripts, background loading); no ImGui or GL. focal_gui: the ImGui/GLFW/GL workbench itself.
+# scripts, background loading) and what it shares with the headless commands (PresetScene, the A/B
+# comparison, the phantom's labels); no ImGui, GL or CLI11. focal_cli builds on it; app/core and
+# app/gui never include app/cli (scripts/check_layering.sh). focal_gui: the ImGui/GLFW/GL workbench.
 add_library(focal_app_core STATIC
     core/app_state.cpp
     core/orbit_controller.cpp
@@ -43,6 +43,8 @@ add_library(focal_app_core STATIC
     core/tf_edit.cpp
     core/settings_store.cpp
     core/ui_scale.cpp
+    core/preset_scene.cpp
+    core/compare.cpp
 )
 target_include_directories(focal_app_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(focal_app_core PUBLIC focal_io focal_renderer PRIVATE focal_warnings)
@@ -56,6 +58,16 @@ if(FOCAL_BUILD_GUI)
     find_package(glfw3 3.3 REQUIRED)
     add_library(focal_gui STATIC
         gui/workbench.cpp
+        gui/workbench_state.cpp
+        gui/workbench_loading.cpp
+        gui/workbench_script.cpp
+        gui/workbench_render.cpp
+        gui/workbench_export.cpp
+        gui/workbench_capture.cpp
+        gui/workbench_layout.cpp
+        gui/ab_window.cpp
+        gui/shortcuts.cpp
+        gui/ui_style.cpp
         gui/gl_texture.cpp
         gui/screenshot.cpp
         gui/imgui_helpers.cpp
@@ -69,7 +81,7 @@ if(FOCAL_BUILD_GUI)
         gui/tf_editor.cpp
     )
     target_link_libraries(focal_gui
-        PUBLIC focal_app_core focal_cli
+        PUBLIC focal_app_core
         PRIVATE PkgConfig::IMGUI PkgConfig::EPOXY PkgConfig::STB glfw ${CMAKE_DL_LIBS} focal_warnings)
     target_compile_definitions(focal_gui PRIVATE FOCAL_PRESET_DIR="${PROJECT_SOURCE_DIR}/presets")
 endif()

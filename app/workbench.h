@@ -1,4 +1,4 @@
-// Entry of the workbench GUI (`focal` with no subcommand, issue 6): options from the command line
+// Entry of the workbench GUI (`focal` with no subcommand): options from the command line
 // and runWorkbench, which owns the window, the ImGui context and the main loop.
 // METHOD: none. --frames counts frames after the startup load has finished (or failed).
 #pragma once

@@ -515,8 +515,8 @@ SessionLabels labelsFromJ(const Ctx& c, const json& j, const std::string& path) 
     o.string("path", l.path);
     hexHash(o, "content_hash", l.contentHash);
     if (l.source == SessionLabels::Source::File) {
-        // The workbench writes the content hash only (no path: issue 6 item 8); a hand-written
-        // session may name the file instead.
+        // The workbench writes the content hash only (no path: a path can carry patient
+        // identifiers); a hand-written session may name the file instead.
         if (o.get("path") && l.path.empty()) {
             fail(c, o.at("path"), "expected a non-empty string");
         }

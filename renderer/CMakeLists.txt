@@ -30,8 +30,9 @@ add_subdirectory(integrate)
 add_subdirectory(eval)
 add_subdirectory(synthetic)
 
-# The backend interface every renderer implements (renderer.h, render_inputs.h).
-add_library(focal_renderer_api STATIC renderer.cpp)
+# The backend interface every renderer implements (renderer.h, render_inputs.h) and the brick
+# tables a caller may keep between frames (brick_tables.h).
+add_library(focal_renderer_api STATIC renderer.cpp brick_tables.cpp)
 focal_renderer_module(focal_renderer_api focal_renderer_core focal_renderer_features
                       focal_renderer_classify focal_renderer_focal focal_renderer_cache)
 

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The include layering of docs/DEVELOPING.md, checked on every build: each renderer folder includes
 # only the folders below it, the renderer includes no io/ or app/ header and no GUI, GL (outside
-# gl/), ITK or JSON header, and io/ includes no app/ header. Prints each violation; exits 1 on any.
+# gl/), ITK or JSON header, io/ includes no app/ header, app/core and app/gui include no app/cli/
+# header and app/core no app/gui/ one. Prints each violation; exits 1 on any.
 set -uo pipefail
 root=${1:-$(dirname "$0")/..}
 cd "$root" || exit 2
@@ -46,5 +47,14 @@ for file in $(find renderer -name '*.h' -o -name '*.cpp' -o -name '*.glsl' | sor
 done
 for file in $(find io -name '*.h' -o -name '*.cpp' | sort); do
     grep -qE '^#include "app/' "$file" && report "$file includes app/: io depends only on the renderer"
+done
+# The workbench (app/core, app/gui) never builds on the headless commands: what both need lives in
+# app/core, which app/cli may include; and app/core holds no GUI.
+for file in $(find app/core app/gui -name '*.h' -o -name '*.cpp' | sort); do
+    grep -qE '^#include "app/cli/' "$file" &&
+        report "$file includes app/cli/: app/core and app/gui may not (move what both need to app/core)"
+done
+for file in $(find app/core -name '*.h' -o -name '*.cpp' | sort); do
+    grep -qE '^#include "app/gui/' "$file" && report "$file includes app/gui/: app/core holds no GUI"
 done
 exit $bad

@@ -27,6 +27,7 @@ focal_add_gtest(renderer_tests unit 120
     renderer/camera_test.cpp
     renderer/camera_framing_test.cpp
     renderer/transfer_function_test.cpp
+    renderer/tf_rendering_fields_test.cpp
     renderer/image_metrics_test.cpp
     renderer/gradient_test.cpp
     renderer/boundary_mask_test.cpp
@@ -35,15 +36,16 @@ focal_add_gtest(renderer_tests unit 120
     renderer/phantom_test.cpp
     renderer/focal_shape_test.cpp
     LIBS focal_renderer)
-focal_add_gtest(render_tests unit 300 renderer/compositing_test.cpp renderer/ray_lattice_test.cpp renderer/modes_test.cpp renderer/cpu_renderer_test.cpp renderer/skipping_test.cpp LIBS focal_renderer)
+focal_add_gtest(render_tests unit 300 renderer/compositing_test.cpp renderer/ray_lattice_test.cpp renderer/modes_test.cpp renderer/cpu_renderer_test.cpp renderer/skipping_test.cpp renderer/renderer_isolation_test.cpp renderer/cell_compositor_test.cpp renderer/run_visitor_test.cpp LIBS focal_renderer)
 focal_add_gtest(golden_tests unit 300 renderer/golden_test.cpp LIBS focal_io focal_renderer)
 target_compile_definitions(golden_tests PRIVATE FOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-focal_add_gtest(paper_figure_tests unit 300 renderer/paper_figures_test.cpp renderer/focal_objects_test.cpp LIBS focal_cli)
+focal_add_gtest(paper_figure_tests unit 300 renderer/paper_figures_test.cpp renderer/focal_objects_test.cpp LIBS focal_app_core)
 target_compile_definitions(paper_figure_tests PRIVATE FOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-# Float vs double (issue 7 item 5): the phantom (unit) and the liver CT presets (data, skipped without it).
-focal_add_gtest(precision_tests unit 300 renderer/precision_test.cpp LIBS focal_cli)
+# Float vs double (METHOD §4): the phantom (unit) and the liver CT presets (data, skipped
+# without it).
+focal_add_gtest(precision_tests unit 300 renderer/precision_test.cpp LIBS focal_app_core)
 target_compile_definitions(precision_tests PRIVATE FOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-focal_add_gtest(precision_data_tests data 600 renderer/precision_test.cpp LIBS focal_cli)
+focal_add_gtest(precision_data_tests data 600 renderer/precision_test.cpp LIBS focal_app_core)
 target_compile_definitions(precision_data_tests PRIVATE FOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}" FOCAL_PRECISION_DATA=1)
 if(FOCAL_SANITIZE)
     # The sanitizers look for memory and UB errors, which 128^2 reaches on the same paths: at
@@ -53,6 +55,7 @@ endif()
 if(FOCAL_BUILD_GL)
     # GL backend against the CPU renderer, headless through EGL (llvmpipe here; label gl).
     focal_add_gtest(gl_tests gl 600 renderer/gl_parity_test.cpp LIBS focal_renderer focal_renderer_gl)
+    focal_add_gtest(gl_feature_tests gl 600 renderer/gl_features_test.cpp LIBS focal_io focal_renderer focal_renderer_gl)
     # `focal render --backend gl` with GL made to fail: the message, and the CPU's image bit for bit.
     add_test(NAME gl_cli_forced_failure_falls_back COMMAND sh -c "d=$(mktemp -d) && $<TARGET_FILE:focal> render phantom:48x48x24 --preset ${PROJECT_SOURCE_DIR}/presets/liver-dvr.json --size 40x40 --backend cpu --float $d/cpu.pfm --stats $d/cpu.json && FOCAL_GL_FAIL=context $<TARGET_FILE:focal> render phantom:48x48x24 --preset ${PROJECT_SOURCE_DIR}/presets/liver-dvr.json --size 40x40 --backend gl --float $d/gl.pfm --stats $d/gl.json 2>$d/err && grep -q 'FOCAL_GL_FAIL=context; rendering on the CPU' $d/err && cmp $d/cpu.pfm $d/gl.pfm && grep -q '\"backend\": \"cpu\"' $d/gl.json && rm -rf $d")
     add_test(NAME gl_cli_backend_gl_reports_gl COMMAND sh -c "d=$(mktemp -d) && $<TARGET_FILE:focal> render phantom:48x48x24 --preset ${PROJECT_SOURCE_DIR}/presets/liver-dvr.json --size 40x40 --backend gl --stats $d/gl.json && grep -q '\"backend\": \"gl\"' $d/gl.json && grep -q '\"gl_renderer\": \"[^\"]' $d/gl.json && rm -rf $d")
@@ -67,6 +70,7 @@ focal_add_gtest(app_tests unit 120 app/slice_mapping_test.cpp app/orbit_controll
 focal_add_gtest(compare_tests unit 120 app/compare_command_test.cpp LIBS focal_cli)
 focal_add_gtest(bench_tests unit 120 app/bench_convergence_test.cpp LIBS focal_cli)
 focal_add_gtest(stress_tests stress 600 app/stress_test.cpp LIBS focal_cli)
+target_compile_definitions(stress_tests PRIVATE FOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_test(NAME stress_cli_count300 COMMAND sh -c "d=$(mktemp -d) && $<TARGET_FILE:focal> stress --seed 1 --count 300 --size 32 --out $d/f && rm -rf $d")
 add_test(NAME stress_cli_inject_nan_replay COMMAND sh -c "d=$(mktemp -d) && ( $<TARGET_FILE:focal> stress --seed 1 --count 3 --size 16 --inject-nan --out $d/f >$d/a 2>&1 || test $? -eq 3 ) && grep -q 'fails again' $d/a && ( $<TARGET_FILE:focal> stress --replay $d/f >$d/b 2>&1 || test $? -eq 3 ) && grep -q 'replayed 1 reproducer(s), 1 fail' $d/b && rm -rf $d")
 set_tests_properties(stress_cli_count300 stress_cli_inject_nan_replay PROPERTIES LABELS stress TIMEOUT 900)
@@ -87,5 +91,7 @@ if(FOCAL_BUILD_GUI)  # scripted workbench runs in a real window under xvfb-run (
     add_test(NAME gui_session COMMAND gui_session_tests)
     set_tests_properties(gui_session PROPERTIES LABELS gui TIMEOUT 400 RESOURCE_LOCK xvfb RUN_SERIAL TRUE)
 endif()
-focal_add_gtest(recast_tests unit 300 renderer/incremental_recast_test.cpp renderer/focal_outline_test.cpp LIBS focal_renderer)
+focal_add_gtest(recast_tests unit 300 renderer/incremental_recast_test.cpp renderer/focal_outline_test.cpp renderer/segment_units_test.cpp renderer/unit_store_test.cpp renderer/block_merge_test.cpp renderer/block_run_test.cpp LIBS focal_renderer)
 focal_add_gtest(change_set_tests unit 300 app/change_set_test.cpp LIBS focal_app_core)
+focal_add_gtest(render_cancel_tests unit 300 renderer/render_cancel_test.cpp LIBS focal_renderer)
+focal_add_gtest(render_service_tests unit 300 app/render_service_test.cpp LIBS focal_app_core)

@@ -20,6 +20,7 @@
 #include <thread>
 #include <vector>
 
+#include "app/cli/backend.h"
 #include "app/cli/bench_report.h"
 #include "app/cli/cli_common.h"
 #include "app/cli/command_options.h"
@@ -120,6 +121,7 @@ struct Variant {
     int height = 0;
     bool doublePath = false;  // CpuRenderer::traceRay(doublePrecision) per pixel
     bool isDefault = false;
+    bool gl = false;  // drawn by the GL backend
 };
 
 // The double path at the settings' step for every pixel (jitter must be off: traceRay takes the
@@ -168,7 +170,7 @@ struct Measured {
     std::uint64_t cells = 0;
 };
 
-Measured measure(Scene& sc, const Variant& v, int repeat) {
+Measured measure(Scene& sc, const Variant& v, int repeat, Renderer* gl = nullptr) {
     Measured m;
     const Features& f = sc.features(v.op, v.settings);
     CpuRenderer renderer;
@@ -182,6 +184,8 @@ Measured measure(Scene& sc, const Variant& v, int repeat) {
                 const auto t0 = std::chrono::steady_clock::now();
                 if (v.doublePath) {
                     img = renderDouble(renderer, in, v.settings, v.width, v.height);
+                } else if (v.gl && gl != nullptr) {
+                    gl->render(in, v.settings, PixelRegion::whole(), img, st);
                 } else {
                     renderer.render(in, v.settings, img, st);
                 }
@@ -220,7 +224,8 @@ std::string modeName(const io::Preset& p) {
     return m;
 }
 
-std::vector<Variant> variants(const Scene& sc, int w, int h, bool quick) {
+std::vector<Variant> variants(const Scene& sc, int w, int h, bool quick,
+                              const std::string& backend) {
     const RenderSettings s0 = sc.preset().settings;
     const double smin = sc.volume().minSpacingMm();
     std::vector<Variant> out;
@@ -280,6 +285,22 @@ std::vector<Variant> variants(const Scene& sc, int w, int h, bool quick) {
         add("precision", "float jitter-off", s);
         add("precision", "double jitter-off", s)->doublePath = true;
     }
+    if (backend != "cpu") {
+        // The GL backend's rows: the preset and the step sweep, beside the CPU's (or instead).
+        std::vector<Variant> glRows;
+        for (const Variant& v : out) {
+            if (v.sweep == "default" || v.sweep == "step") {
+                Variant g = v;
+                g.gl = true;
+                g.isDefault = false;
+                glRows.push_back(g);
+            }
+        }
+        if (backend == "gl") {
+            out.clear();
+        }
+        out.insert(out.end(), glRows.begin(), glRows.end());
+    }
     return out;
 }
 
@@ -338,6 +359,17 @@ int runBench(const BenchOptions& o) {
     }
     const int views = o.quick ? std::min(o.views, 2) : o.views;
     const int repeat = o.quick ? 1 : o.repeat;
+    if (o.backend != "cpu" && o.backend != "gl" && o.backend != "both") {
+        throw std::invalid_argument("--backend: expected cpu, gl or both, got '" + o.backend + "'");
+    }
+    ChosenRenderer gl;
+    if (o.backend != "cpu") {
+        gl = chooseRenderer("gl");
+        if (!gl.gl) {
+            throw std::runtime_error("--backend " + o.backend + ": " + gl.note);
+        }
+        std::fprintf(stderr, "focal bench: GL rows on %s\n", gl.glDescription.c_str());
+    }
 
     std::ostringstream doc;
     doc << "# Benchmarks: run time against error\n\n";
@@ -357,7 +389,12 @@ int runBench(const BenchOptions& o) {
         << "frame. Error: METHOD §4 against the reference mode (double, h = s_min/16, exact TF, no "
         << "jitter / termination / skipping) of the same view, over covered pixels; RMSE pooled "
         << "over views, max over views, SSIM mean.\n";
-    doc << "- Sweeps are one factor at a time around the preset's settings (`default` row).\n\n";
+    doc << "- Sweeps are one factor at a time around the preset's settings (`default` row).\n";
+    if (gl.gl) {
+        doc << "- Rows with backend `gl` are drawn by the OpenGL backend on " << gl.glDescription
+            << " (docs/GL.md), errors against the same CPU reference.\n";
+    }
+    doc << "\n";
 
     for (const std::string& volPath : o.volumes) {
         io::LoadOptions lo;
@@ -393,11 +430,11 @@ int runBench(const BenchOptions& o) {
             rep.mode = modeName(p);
             const Image* floatNoJitter = nullptr;
             Measured floatNoJitterM;
-            for (const Variant& v : variants(sc, width, height, o.quick)) {
+            for (const Variant& v : variants(sc, width, height, o.quick, o.backend)) {
                 const Measured& ref = reference(v.width, v.height);
                 std::fprintf(stderr, "focal bench: %s / %s: %s = %s\n", tag.c_str(), pname.c_str(),
                              v.sweep.c_str(), v.value.c_str());
-                Measured m = measure(sc, v, repeat);
+                Measured m = measure(sc, v, repeat, gl.renderer.get());
                 BenchPoint bp;
                 bp.volume = tag;
                 bp.preset = pname;
@@ -415,6 +452,7 @@ int runBench(const BenchOptions& o) {
                 bp.height = v.height;
                 bp.gradientOperator = toString(v.op);
                 bp.precision = v.doublePath ? "double" : "float";
+                bp.backend = v.gl ? "gl" : "cpu";
                 bp.frameMs = m.medianMs;
                 bp.cellsSampled = m.cells;
                 bp.isDefault = v.isDefault;

@@ -88,18 +88,19 @@ void markPareto(std::vector<BenchPoint>& points) {
 std::string benchCsv(const std::vector<BenchPoint>& points) {
     std::ostringstream o;
     o << "volume,preset,mode,sweep,value,step_mm,step_voxels,termination_eps,skipping,jitter,"
-         "threads,width,height,gradient_operator,precision,frame_ms,rmse,max_abs,psnr_db,ssim,"
+         "threads,width,height,gradient_operator,precision,backend,frame_ms,rmse,max_abs,psnr_db,"
+         "ssim,"
          "alpha_rmse,alpha_max_abs,cells_sampled,pareto,is_default\n";
     for (const BenchPoint& p : points) {
         o << csvField(p.volume) << ',' << csvField(p.preset) << ',' << csvField(p.mode) << ','
           << csvField(p.sweep) << ',' << csvField(p.value) << ',' << num(p.stepMm) << ','
           << num(p.stepVoxels) << ',' << num(p.terminationEps) << ',' << (p.skipping ? 1 : 0) << ','
           << (p.jitter ? 1 : 0) << ',' << p.threads << ',' << p.width << ',' << p.height << ','
-          << p.gradientOperator << ',' << p.precision << ',' << num(p.frameMs) << ','
-          << num(p.rmse, "%.6e") << ',' << num(p.maxAbs, "%.6e") << ',' << num(p.psnrDb) << ','
-          << num(p.ssim) << ',' << num(p.alphaRmse, "%.6e") << ',' << num(p.alphaMaxAbs, "%.6e")
-          << ',' << p.cellsSampled << ',' << (p.pareto ? 1 : 0) << ',' << (p.isDefault ? 1 : 0)
-          << '\n';
+          << p.gradientOperator << ',' << p.precision << ',' << p.backend << ',' << num(p.frameMs)
+          << ',' << num(p.rmse, "%.6e") << ',' << num(p.maxAbs, "%.6e") << ',' << num(p.psnrDb)
+          << ',' << num(p.ssim) << ',' << num(p.alphaRmse, "%.6e") << ','
+          << num(p.alphaMaxAbs, "%.6e") << ',' << p.cellsSampled << ',' << (p.pareto ? 1 : 0) << ','
+          << (p.isDefault ? 1 : 0) << '\n';
     }
     return o.str();
 }
@@ -107,17 +108,17 @@ std::string benchCsv(const std::vector<BenchPoint>& points) {
 std::string benchMarkdown(const std::vector<BenchPoint>& points) {
     std::ostringstream o;
     o << "| preset | sweep | value | h mm | h vox | e | skip | jitter | threads | size | op | "
-         "prec | frame ms | RMSE | max | PSNR dB | SSIM | alpha RMSE | Pareto |\n";
-    o << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+         "prec | backend | frame ms | RMSE | max | PSNR dB | SSIM | alpha RMSE | Pareto |\n";
+    o << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const BenchPoint& p : points) {
         o << "| " << p.preset << " | " << p.sweep << (p.isDefault ? " (default)" : "") << " | "
           << p.value << " | " << num(p.stepMm, "%.4g") << " | " << num(p.stepVoxels, "%.4g")
           << " | " << num(p.terminationEps, "%.3g") << " | " << (p.skipping ? "on" : "off") << " | "
           << (p.jitter ? "on" : "off") << " | " << p.threads << " | " << p.width << "x" << p.height
-          << " | " << p.gradientOperator << " | " << p.precision << " | " << num(p.frameMs, "%.1f")
-          << " | " << num(p.rmse, "%.2e") << " | " << num(p.maxAbs, "%.2e") << " | "
-          << num(p.psnrDb, "%.1f") << " | " << num(p.ssim, "%.4f") << " | "
-          << num(p.alphaRmse, "%.2e") << " | " << (p.pareto ? "**yes**" : "") << " |\n";
+          << " | " << p.gradientOperator << " | " << p.precision << " | " << p.backend << " | "
+          << num(p.frameMs, "%.1f") << " | " << num(p.rmse, "%.2e") << " | "
+          << num(p.maxAbs, "%.2e") << " | " << num(p.psnrDb, "%.1f") << " | " << num(p.ssim, "%.4f")
+          << " | " << num(p.alphaRmse, "%.2e") << " | " << (p.pareto ? "**yes**" : "") << " |\n";
     }
     return o.str();
 }

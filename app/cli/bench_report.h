@@ -28,11 +28,12 @@ struct BenchPoint {
     int height = 0;
     std::string gradientOperator = "zh";
     std::string precision = "float";
-    double frameMs = 0.0;  // median over the views' timed frames, warm-up excluded
-    double rmse = 0.0;     // pooled over the views: sqrt(mean of per-view rmse^2)
-    double maxAbs = 0.0;   // max over the views
-    double psnrDb = 0.0;   // from the pooled rmse (+inf: identical)
-    double ssim = 0.0;     // mean over the views (NaN when the image is < 11 x 11)
+    std::string backend = "cpu";  // "cpu" or "gl"
+    double frameMs = 0.0;         // median over the views' timed frames, warm-up excluded
+    double rmse = 0.0;            // pooled over the views: sqrt(mean of per-view rmse^2)
+    double maxAbs = 0.0;          // max over the views
+    double psnrDb = 0.0;          // from the pooled rmse (+inf: identical)
+    double ssim = 0.0;            // mean over the views (NaN when the image is < 11 x 11)
     double alphaRmse = 0.0;
     double alphaMaxAbs = 0.0;
     std::uint64_t cellsSampled = 0;  // first view, last frame

@@ -11,8 +11,8 @@
 #include <fstream>
 #include <memory>
 
+#include "app/core/load_task.h"
 #include "io/io_error.h"
-#include "renderer/synthetic/phantom.h"
 
 namespace focal::cli {
 
@@ -84,13 +84,13 @@ constexpr const char* kLabelField = "session.label_volume";
 
 VolumePtr phantomLabelsFor(const std::string& volumePath, const Volume& volume,
                            const std::string& who) {
-    if (!isBuiltInPhantom(volumePath)) {
+    if (!app::isBuiltInPhantom(volumePath)) {
         throw io::IoError(who,
                           "the built-in labels belong to the built-in volume (phantom or "
                           "phantom:WxHxD), but the volume is " +
                               volumePath + "; pass --labels FILE for its label volume");
     }
-    VolumePtr labels = builtInPhantomLabels(volume);
+    VolumePtr labels = app::builtInPhantomLabels(volume);
     if (!labels) {
         throw io::IoError(who, "the phantom's labels do not fit the grid of " + volumePath);
     }
@@ -98,21 +98,6 @@ VolumePtr phantomLabelsFor(const std::string& volumePath, const Volume& volume,
 }
 
 }  // namespace
-
-VolumePtr builtInPhantomLabels(const Volume& ct) {
-    synthetic::PhantomOptions options;
-    options.dims = ct.dims();
-    options.spacingMm = ct.spacingMm();
-    options.noise = false;  // the labels come from the anatomy alone; the noise pass is skipped
-    VolumePtr labels = synthetic::makeAbdominalPhantom(options).labels;
-    const VolumeGeometry& a = labels->geometry();
-    const VolumeGeometry& b = ct.geometry();
-    if (a.dims != b.dims || a.spacingMm != b.spacingMm || a.originMm != b.originMm ||
-        a.direction != b.direction) {
-        return nullptr;
-    }
-    return labels;
-}
 
 std::filesystem::path requireSessionLabelFile(const std::string& presetPath,
                                               const io::SessionLabels& recorded) {

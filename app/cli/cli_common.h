@@ -1,6 +1,6 @@
 // Helpers shared by the subcommands: a terminal progress bar, load-with-report, formatting, the
 // session sidecar's volume check and the label volume its record names (the record itself is io's:
-// io::SessionLabels). METHOD: none (issue 6 items 4 and 7 for the sidecar).
+// io::SessionLabels). METHOD: none (docs/GUI.md for the sidecar).
 #pragma once
 
 #include <filesystem>
@@ -28,15 +28,8 @@ std::string sessionVolumeWarning(const std::string& presetPath, const io::Preset
 
 // ---- The label volume a session records (io::SessionInfo::labels, "session.label_volume") ----
 
-// "phantom" or "phantom:WxHxD": the spellings io::loadVolume builds the phantom from. Inline:
-// the workbench's session code (focal_app_core, which does not link focal_cli) uses it too.
-inline bool isBuiltInPhantom(const std::string& volumePath) {
-    return volumePath == "phantom" || volumePath.rfind("phantom:", 0) == 0;
-}
-// The phantom's ground-truth labels on `ct`'s grid, made as the workbench makes them when it loads
-// the phantom (app/core/load_task.cpp builtInLabels: the CT's dims and spacing, no noise). Null
-// when `ct` is not on that grid.
-VolumePtr builtInPhantomLabels(const Volume& ct);
+// The built-in phantom's spellings and its labels are app::isBuiltInPhantom and
+// app::builtInPhantomLabels (app/core/load_task.h): the workbench makes them the same way.
 
 // The file a File record names (io::sessionLabelFile: relative paths, as hand-written sidecars
 // have, from the sidecar's folder). IoError(presetPath, "session.label_volume.path: ...") naming

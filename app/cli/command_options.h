@@ -26,7 +26,6 @@ struct FeaturesOptions {
     double sigmaMm = 0.0;
     std::string tau = "0";
     std::string tauLow;
-    std::string contour = "value";
     int threads = 0;
     int brickSize = BrickGrid::kDefaultBrickSize;
 };
@@ -92,6 +91,7 @@ struct BenchOptions {
     int repeat = 3;
     bool quick = false;
     bool noConvergence = false;
+    std::string backend = "cpu";  // cpu | gl | both (app/cli/backend.h)
     std::string commandLine;
 };
 

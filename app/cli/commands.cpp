@@ -31,8 +31,8 @@ void addInfoCommand(CLI::App& app, int& exitCode) {
 
 void addFeaturesCommand(CLI::App& app, int& exitCode) {
     auto options = std::make_shared<FeaturesOptions>();
-    CLI::App* cmd = app.add_subcommand(
-        "features", "compute |g|, the boundary mask and the contour volume; write them as NRRD");
+    CLI::App* cmd =
+        app.add_subcommand("features", "compute |g| and the boundary mask; write them as NRRD");
     cmd->add_option("input", options->input,
                     "DICOM folder, NRRD/NIfTI/MHA file, or phantom[:WxHxD]")
         ->required();
@@ -43,8 +43,6 @@ void addFeaturesCommand(CLI::App& app, int& exitCode) {
                     "NMS threshold: value/mm (0 = the paper), or a percentile p90 / 90%");
     cmd->add_option("--tau-low", options->tauLow,
                     "hysteresis low threshold (same form as --tau); --tau is then the high one");
-    cmd->add_option("--contour", options->contour,
-                    "contour volume holds: value (default) or gradient");
     cmd->add_option("--brick", options->brickSize, "brick size in voxels (default 8)");
     cmd->add_option("--threads", options->threads, "TBB threads (0 = all)");
     cmd->callback([options, &exitCode]() { exitCode = runFeatures(*options); });
@@ -157,6 +155,9 @@ void addBenchCommand(CLI::App& app, int& exitCode) {
     cmd->add_option("--repeat", opts->repeat, "timed frames per view")->check(CLI::Range(1, 50));
     cmd->add_flag("--quick", opts->quick, "256x256, 2 views, 1 timed frame each, no size sweep");
     cmd->add_flag("--no-convergence", opts->noConvergence, "skip the convergence study");
+    cmd->add_option("--backend", opts->backend,
+                    "cpu, gl (the default and step rows on GL) or both (CPU rows and GL rows side "
+                    "by side); errors always against the CPU reference");
     cmd->add_option("--doc", opts->doc, "also write the full report to this Markdown file");
     cmd->add_option("--stress-log", opts->stressLog,
                     "include the summary line of this `focal stress` output in the report");

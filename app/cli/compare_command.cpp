@@ -16,8 +16,7 @@
 
 #include "app/cli/cli_common.h"
 #include "app/cli/command_options.h"
-#include "app/cli/compare.h"
-#include "app/cli/preset_scene.h"
+#include "app/core/compare.h"
 #include "io/image_io.h"
 #include "io/preset_io.h"
 #include "renderer/cpu/cpu_renderer.h"
@@ -47,7 +46,7 @@ io::Preset loadAndWarn(const std::string& path, const std::vector<std::string>& 
     return std::move(loaded.preset);
 }
 
-// One preset on the volume through renderPresetImage (app/cli/compare.h), as `focal render`:
+// One preset on the volume through renderPresetImage (app/core/compare.h), as `focal render`:
 // with --labels, else the label volume its session recorded (session.label_volume), else none.
 Rendered renderPreset(const io::Preset& preset, const std::string& path, const CompareOptions& o,
                       const VolumePtr& volume, const VolumePtr& labelsOption, int width,
@@ -63,8 +62,8 @@ Rendered renderPreset(const io::Preset& preset, const std::string& path, const C
             std::fprintf(stderr, "focal: warning: %s\n", w.c_str());
         }
     }
-    RenderedPreset rendered = renderPresetImage(r.preset, volume, labels.get(), width, height,
-                                                o.repeat, terminalProgress());
+    app::RenderedPreset rendered = app::renderPresetImage(r.preset, volume, labels.get(), width,
+                                                          height, o.repeat, terminalProgress());
     r.image = std::move(rendered.image);
     r.medianMs = rendered.medianMs;
     r.stats = rendered.stats;
@@ -141,7 +140,7 @@ int runCompare(const CompareOptions& o) {
     const Rendered a = renderPreset(presetA, o.presetA, o, volume, labels, width, height);
     const Rendered b = renderPreset(presetB, o.presetB, o, volume, labels, width, height);
 
-    const Comparison cmp = compareRenders(a.image, b.image, o.gain);
+    const app::Comparison cmp = app::compareRenders(a.image, b.image, o.gain);
     const ImageMetrics& m = cmp.metrics;
     const Image& signedDiff = cmp.signedDiff;
     const Image& visual = cmp.visual;

@@ -1,7 +1,6 @@
-// `focal features IN --out DIR`: builds |g|, the boundary mask, the contour volume and the brick
-// grid, writes the three volumes as NRRD with the input's geometry, prints the boundary fraction,
-// the time per stage and peak memory. METHOD §2, §7. --tau takes value/mm, or a percentile as "p90"
-// / "90%".
+// `focal features IN --out DIR`: builds |g|, the boundary mask and the brick grid, writes |g| and
+// the mask as NRRD with the input's geometry, prints the boundary fraction, the time per stage and
+// peak memory. METHOD §2, §7. --tau takes value/mm, or a percentile as "p90" / "90%".
 #include <tbb/global_control.h>
 
 #include <chrono>
@@ -76,11 +75,6 @@ int runFeatures(const FeaturesOptions& o) {
         s.hysteresis = true;
         s.tauLow = low;
     }
-    const auto contour = contourSourceFromString(o.contour);
-    if (!contour) {
-        throw std::invalid_argument("--contour '" + o.contour + "': expected value or gradient");
-    }
-    s.contourSource = *contour;
     if (o.brickSize < 1) {
         throw std::invalid_argument("--brick must be >= 1");
     }
@@ -92,8 +86,7 @@ int runFeatures(const FeaturesOptions& o) {
     const double loadMs = msSince(t0);
 
     FeatureVolumes::BuildTimings t;
-    const auto f =
-        FeatureVolumes::build(v, s, FeatureRequest{false, true, true}, terminalProgress(), &t);
+    const auto f = FeatureVolumes::build(v, s, FeatureRequest{false, true}, terminalProgress(), &t);
     const auto tb = std::chrono::steady_clock::now();
     const BrickGrid bricks = BrickGrid::build(*v, f.get(), o.brickSize);
     const double bricksMs = msSince(tb);
@@ -121,14 +114,6 @@ int runFeatures(const FeaturesOptions& o) {
         io::writeNrrd(*Volume::fromInt16(v->geometry(), std::move(mask), info),
                       (dir / "boundary_mask.nrrd").string());
     }
-    {
-        VolumeInfo info;
-        info.valueUnit = s.contourSource == ContourSource::Value ? v->info().valueUnit
-                                                                 : v->info().valueUnit + "/mm";
-        info.description = std::string("contour volume (") + toString(s.contourSource) + ")";
-        io::writeNrrd(*Volume::fromFloat(v->geometry(), f->contourPart()->values, info),
-                      (dir / "contour.nrrd").string());
-    }
     const double writeMs = msSince(tw);
 
     int skippable = 0;
@@ -150,13 +135,13 @@ int runFeatures(const FeaturesOptions& o) {
                 o.brickSize);
     std::printf(
         "time (ms): load %.0f  smoothing %.0f  |g| %.0f  percentile %.0f  mask %.0f  "
-        "hysteresis %.0f  contour %.0f  bricks %.0f  write %.0f\n",
+        "hysteresis %.0f  bricks %.0f  write %.0f\n",
         loadMs, t.smoothingMs, t.magnitudeMs, t.percentileMs, t.vectorsAndMaskMs, t.hysteresisMs,
-        t.contourMs, bricksMs, writeMs);
+        bricksMs, writeMs);
     std::printf("features: %.1f MiB (%.1f B/voxel)  peak memory: %.0f MiB\n",
                 static_cast<double>(f->memoryBytes()) / (1024.0 * 1024.0),
                 static_cast<double>(f->memoryBytes()) / static_cast<double>(n), peakRssMiB());
-    std::printf("wrote: %s/{gradient_magnitude,boundary_mask,contour}.nrrd\n", o.outDir.c_str());
+    std::printf("wrote: %s/{gradient_magnitude,boundary_mask}.nrrd\n", o.outDir.c_str());
     return 0;
 }
 

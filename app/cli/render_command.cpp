@@ -1,6 +1,6 @@
 // `focal render VOLUME --preset P.json ...`: headless render to PNG (and PFM), with the frame's
 // statistics as JSON (METHOD §4, §7). frame_ms is render() alone (not loading, features, bricks);
-// a sidecar of another volume warns; its recorded label volume is loaded (issue 6 item 7).
+// a sidecar of another volume warns; its recorded label volume is loaded (docs/GUI.md).
 #include <tbb/global_control.h>
 
 #include <algorithm>
@@ -15,7 +15,7 @@
 #include "app/cli/backend.h"
 #include "app/cli/cli_common.h"
 #include "app/cli/command_options.h"
-#include "app/cli/preset_scene.h"
+#include "app/core/preset_scene.h"
 #include "io/image_io.h"
 #include "io/preset_io.h"
 #include "renderer/cpu/cpu_renderer.h"

@@ -1,4 +1,4 @@
-// AppState transitions (issue 6 items 3-4). The cursor is clamped to the volume box in index space
+// AppState transitions (docs/GUI.md). The cursor is clamped to the volume box in index space
 // so that a click outside the image cannot push the slices outside the data.
 // METHOD §0: indexFromWorld / worldFromIndex of the volume.
 #include "app/core/app_state.h"

@@ -26,7 +26,7 @@ struct EditableState {
     RenderScene scene;  // render settings, features, TFs, focal shape
 };
 
-// The optional label volume of the current CT (issue 6 item 4): label objects of the TFs match
+// The optional label volume of the current CT: label objects of the TFs match
 // its voxels (METHOD §3). It always has the CT's grid: io::loadLabelVolume refuses any other.
 struct LoadedLabels {
     VolumePtr volume;                 // int16; null: no label volume
@@ -107,7 +107,7 @@ void clearLabels(AppState& state);
 // Centres the focal shape on the 3D cursor (paper §6: "place the focal region there").
 void placeFocalAtCursor(AppState& state);
 // Moves the focal shape parallel to the screen so that its centre's projection moves by
-// (dxPx, dyPx) in a viewport of height viewportHeightPx (issue 6 item 2).
+// (dxPx, dyPx) in a viewport of height viewportHeightPx.
 void moveFocalOnScreen(AppState& state, double dxPx, double dyPx, double viewportHeightPx);
 // The six resize handles of the focal shape: centre +- half extent along each local axis (world
 // mm), in the order +x, -x, +y, -y, +z, -z. A sphere uses its radius on all three axes.

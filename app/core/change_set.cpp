@@ -17,38 +17,6 @@ std::string_view toString(ChangeKind k) {
     return "everything";
 }
 
-namespace {
-
-bool samePoint(const TfPoint& a, const TfPoint& b) {
-    return a.valueHu == b.valueHu && a.colour == b.colour && a.alpha == b.alpha;
-}
-
-bool sameObject(const TfObject& a, const TfObject& b) {
-    return a.kind == b.kind && a.loHu == b.loHu && a.hiHu == b.hiHu &&
-           a.softEdgeHu == b.softEdgeHu && a.label == b.label && a.colour == b.colour &&
-           a.opacity == b.opacity && a.enabled == b.enabled;
-}
-
-}  // namespace
-
-bool sameForRendering(const TransferFunction& a, const TransferFunction& b) {
-    if (a.points.size() != b.points.size() || a.objects.size() != b.objects.size() ||
-        a.outside != b.outside || !(a.hRefMm == b.hRefMm)) {
-        return false;
-    }
-    for (std::size_t i = 0; i < a.points.size(); ++i) {
-        if (!samePoint(a.points[i], b.points[i])) {
-            return false;
-        }
-    }
-    for (std::size_t i = 0; i < a.objects.size(); ++i) {
-        if (!sameObject(a.objects[i], b.objects[i])) {
-            return false;
-        }
-    }
-    return true;
-}
-
 std::optional<FocalShape> drawnShape(const RenderRequest& r) {
     if (!r.scene.settings.focal.enabled || r.scene.focal.isEmpty()) {
         return std::nullopt;

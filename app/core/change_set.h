@@ -30,9 +30,6 @@ struct ChangeSet {
     std::string reason;
 };
 
-// Field-by-field comparison of what classification reads (the name is only a label).
-bool sameForRendering(const TransferFunction& a, const TransferFunction& b);
-
 // The shape a request's frames draw: the scene's shape when focal.enabled and it is not empty.
 std::optional<FocalShape> drawnShape(const RenderRequest& r);
 

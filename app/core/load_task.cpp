@@ -1,4 +1,4 @@
-// LoadTask implementation (issue 6 item 4): one worker thread per load, results under a mutex,
+// LoadTask implementation: one worker thread per load, results under a mutex,
 // cooperative cancel (renderer/core/progress.h); any loader exception becomes the error text, so a
 // failed load never crashes the UI. Phantom labels are rebuilt noise-free on the CT's grid.
 #include "app/core/load_task.h"
@@ -106,21 +106,32 @@ std::string displayName(const std::string& path) {
     return name.empty() ? path : name;
 }
 
-LoadedLabels builtInLabels(const std::string& path, const VolumePtr& ct) {
-    LoadedLabels out;
-    // The same spellings io::loadVolume takes for the built-in phantom.
-    if (!ct || (path != "phantom" && path.rfind("phantom:", 0) != 0)) {
-        return out;
-    }
+bool isBuiltInPhantom(const std::string& volumePath) {
+    return volumePath == "phantom" || volumePath.rfind("phantom:", 0) == 0;
+}
+
+VolumePtr builtInPhantomLabels(const Volume& ct) {
     synthetic::PhantomOptions options;
-    options.dims = ct->dims();
-    options.spacingMm = ct->spacingMm();
+    options.dims = ct.dims();
+    options.spacingMm = ct.spacingMm();
     options.noise = false;  // labels come from the anatomy alone; the noise pass is skipped
     VolumePtr labels = synthetic::makeAbdominalPhantom(options).labels;
     const VolumeGeometry& a = labels->geometry();
-    const VolumeGeometry& b = ct->geometry();
+    const VolumeGeometry& b = ct.geometry();
     if (a.dims != b.dims || a.spacingMm != b.spacingMm || a.originMm != b.originMm ||
         a.direction != b.direction) {
+        return nullptr;
+    }
+    return labels;
+}
+
+LoadedLabels builtInLabels(const std::string& path, const VolumePtr& ct) {
+    LoadedLabels out;
+    if (!ct || !isBuiltInPhantom(path)) {
+        return out;
+    }
+    VolumePtr labels = builtInPhantomLabels(*ct);
+    if (!labels) {
         return out;  // not the phantom's grid (cannot happen for io's phantom): no labels
     }
     static const char* const kNames[] = {"air",    "body", "liver", "vessel",

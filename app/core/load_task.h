@@ -1,5 +1,5 @@
 // LoadTask: loads a volume or a label volume on a background thread with progress and cancel
-// (issue 6 item 4). The loader is a function (io in the app, a synthetic maker in tests); the
+// (docs/GUI.md). The loader is a function (io in the app, a synthetic maker in tests); the
 // histogram is computed on the same thread; applyLabelLoad installs labels or reports the error.
 #pragma once
 
@@ -61,6 +61,14 @@ private:
 
 // The display name of a path: its last component (no folders above it).
 std::string displayName(const std::string& path);
+
+// "phantom" or "phantom:WxHxD": the spellings io::loadVolume builds the phantom from.
+bool isBuiltInPhantom(const std::string& volumePath);
+
+// The phantom's ground-truth labels on `ct`'s grid (the CT's dims and spacing, no noise: the
+// labels come from the anatomy alone). Null when `ct` is not on that grid. `focal render` rebuilds
+// a session's phantom labels with it, so they are the workbench's bytes.
+VolumePtr builtInPhantomLabels(const Volume& ct);
 
 // The labels that come with a volume: for `phantom` / `phantom:WxHxD` the phantom's ground-truth
 // labels on the CT's grid, with the anatomical names; for any other path none.

@@ -1,4 +1,4 @@
-// OrbitController math (issue 6 item 1). Angles in radians, lengths in mm.
+// OrbitController math. Angles in radians, lengths in mm.
 // Pitch clamped to +-89.9 deg: at the pole `up` would be undefined (looking along +-z).
 // Pan scale: mm per pixel at the target's depth = visible height at that depth / viewport height.
 #include "app/core/orbit_controller.h"

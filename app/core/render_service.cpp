@@ -1,6 +1,7 @@
-// RenderService (issue 6 item 1, issue 5 item 6): one worker thread; features and bricks rebuilt
-// only when their inputs change; coarse levels use w/f x h/f (METHOD §1); a focal-only change
-// shows a coarse preview of the footprints, then recasts them into the kept float image.
+// RenderService: one worker thread; features (from a FeatureCache) and bricks rebuilt only when
+// their inputs change; coarse levels use w/f x h/f (METHOD §1); a focal-only change shows a coarse
+// preview of the footprints, then recasts them into a copy of the kept float image, so abandoning
+// a recast for a newer request leaves the kept image and its request exact.
 #include "app/core/render_service.h"
 
 #include <sys/resource.h>
@@ -10,6 +11,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <functional>
 
 #include "app/core/change_set.h"
 #include "renderer/core/image.h"
@@ -67,7 +69,8 @@ Image focalPreview(const Image& full, const Image& coarse, const PixelMask& chan
 
 // The worker starts in the body, and m_thread is the last member: loop() reads the mutex,
 // condition variable and flags, and starting it in the initialiser list raced their construction.
-RenderService::RenderService() {
+RenderService::RenderService(std::shared_ptr<FeatureCache> features)
+    : m_features(features ? std::move(features) : std::make_shared<FeatureCache>()) {
     m_thread = std::thread([this] { loop(); });
 }
 
@@ -85,6 +88,7 @@ std::uint64_t RenderService::request(RenderRequest r) {
     {
         std::lock_guard<std::mutex> lock(m_mutex);
         m_pending = std::move(r);
+        m_pendingSince = std::chrono::steady_clock::now();
         serial = ++m_nextSerial;
         m_newRequest = true;
         m_busy = true;
@@ -110,10 +114,17 @@ std::string RenderService::lastError() const {
     return m_error;
 }
 
+RenderService::StartRecord RenderService::lastStart() const {
+    std::lock_guard<std::mutex> lock(m_mutex);
+    return m_lastStart;
+}
+
 void RenderService::loop() {
     lowerThreadPriority();
     CpuRenderer renderer;
-    // Cache of derived data (worker thread only).
+    // Cache of derived data (worker thread only); `features` and `bricks` are valid for the
+    // cached* inputs only while haveDerived.
+    bool haveDerived = false;
     VolumePtr cachedVolume;
     FeatureSettings cachedSettings;
     FeatureRequest cachedRequest;
@@ -125,6 +136,8 @@ void RenderService::loop() {
     Image lastImage;
     // The context blocks of lastImage's rays: a focal-only recast merges those it does not cut.
     ContextBlockCache contextBlocks;
+    // The renderer asks it before each tile: a newer request abandons the frame there.
+    const std::function<bool()> abandon = [this] { return superseded(); };
 
     for (;;) {
         RenderRequest req;
@@ -139,6 +152,10 @@ void RenderService::loop() {
             m_pending.reset();
             serial = m_nextSerial;
             m_newRequest = false;
+            m_lastStart.serial = serial;
+            m_lastStart.latencyMs = std::chrono::duration<double, std::milli>(
+                                        std::chrono::steady_clock::now() - m_pendingSince)
+                                        .count();
         }
         try {
             if (!req.volume || req.width <= 0 || req.height <= 0) {
@@ -148,24 +165,28 @@ void RenderService::loop() {
             double featureMs = 0.0;
             const FeatureRequest need = requiredFeatures(req.scene.settings);
             const int brickSize = req.scene.settings.skip.brickSize;
-            const bool needAny = need.gradient || need.mask || need.contour;
-            if (req.volume != cachedVolume || !(req.scene.features == cachedSettings) ||
+            const bool needAny = need.gradient || need.mask;
+            if (!haveDerived || req.volume != cachedVolume ||
+                !(req.scene.features == cachedSettings) ||
                 need.gradient != cachedRequest.gradient || need.mask != cachedRequest.mask ||
-                need.contour != cachedRequest.contour || brickSize != cachedBrickSize) {
+                brickSize != cachedBrickSize) {
                 const auto t0 = std::chrono::steady_clock::now();
+                // The old parts go first: the cache keeps what a later request may reuse.
+                haveDerived = false;
                 features.reset();
+                bricks = BrickGrid();
                 const ProgressCallback progress = [this](double f, const std::string& stage) {
                     std::lock_guard<std::mutex> lock(m_mutex);
                     char line[96];
                     std::snprintf(line, sizeof line, "%s %.0f %%", stage.c_str(), 100.0 * f);
                     m_status = line;
-                    return !m_stop.load();
+                    return !superseded();
                 };
                 if (needAny) {
-                    features =
-                        FeatureVolumes::build(req.volume, req.scene.features, need, progress);
+                    features = m_features->get(req.volume, req.scene.features, need, progress);
                 }
                 bricks = BrickGrid::build(*req.volume, features.get(), brickSize, progress);
+                haveDerived = true;
                 cachedVolume = req.volume;
                 cachedSettings = req.scene.features;
                 cachedRequest = need;
@@ -183,12 +204,12 @@ void RenderService::loop() {
             inputs.contextTf = &req.scene.contextTf;
             inputs.focalTf = &req.scene.focalTf;
             inputs.focalShape = &req.scene.focal;
+            inputs.cancelled = &abandon;
             const ChangeSet change = lastFull ? diffRequests(*lastFull, req) : ChangeSet{};
             if (change.kind != ChangeKind::Everything) {
                 // Same camera, context and size: only the footprints of the old and new shape
                 // can differ (recastFocal equals a full render bit for bit).
                 RenderedFrame frame;
-                lastFull.reset();  // lastImage is stale until the recast completes
                 if (change.kind == ChangeKind::FocalOnly) {
                     const FocalShape* oldShape = change.oldShape ? &*change.oldShape : nullptr;
                     // 1/8 when that keeps >= 32 px (a preview is meant to be quick), else 1/4.
@@ -199,9 +220,9 @@ void RenderService::loop() {
                         renderer.focalChangeMask(inputs, req.scene.settings, oldShape,
                                                  lastImage.width(), lastImage.height());
                     if (f > 1 && changed.count() > 0) {
-                        // A coarse picture first (item 1: within a UI frame of any change): the
-                        // coarsest level cast only over the changed pixels' bound, shown only in
-                        // the changed pixels; the exact recast follows.
+                        // A coarse picture first (within a UI frame of any change): the coarsest
+                        // level cast only over the changed pixels' bound, shown only in the
+                        // changed pixels; the exact recast follows.
                         Image coarse(req.width / f, req.height / f);
                         const PixelRect b = changed.bounds();
                         PixelMask coarseRays(
@@ -214,6 +235,9 @@ void RenderService::loop() {
                         RenderedFrame preview;
                         renderer.render(inputs, req.scene.settings, coarseRays, coarse,
                                         preview.stats);
+                        if (superseded()) {
+                            throw Cancelled();
+                        }
                         const Image shown = focalPreview(lastImage, coarse, changed);
                         setPicture(preview, shown, req.background, f, serial);
                         preview.incremental = true;
@@ -224,10 +248,15 @@ void RenderService::loop() {
                         std::lock_guard<std::mutex> lock(m_mutex);
                         m_status = "rendering focal";
                     }
+                    // Into a copy: a recast abandoned between tiles is part old, part new.
                     RenderInputs cached = inputs;
                     cached.contextCache = &contextBlocks;
-                    renderer.recastFocal(cached, req.scene.settings, oldShape, lastImage,
-                                         frame.stats);
+                    Image recast = lastImage;
+                    renderer.recastFocal(cached, req.scene.settings, oldShape, recast, frame.stats);
+                    if (superseded()) {
+                        throw Cancelled();
+                    }
+                    lastImage = std::move(recast);
                 }
                 setPicture(frame, lastImage, req.background, 1, serial);
                 frame.featureMs = featureMs;
@@ -241,7 +270,7 @@ void RenderService::loop() {
             }
             lastFull.reset();
             for (int level : progressiveLevels(req.width, req.height)) {
-                if (m_newRequest || m_stop) {
+                if (superseded()) {
                     break;  // a newer request supersedes this one
                 }
                 {
@@ -254,6 +283,13 @@ void RenderService::loop() {
                 RenderInputs levelInputs = inputs;
                 levelInputs.contextCache = level == 1 ? &contextBlocks : nullptr;
                 renderer.render(levelInputs, req.scene.settings, image, frame.stats);
+                if (superseded()) {
+                    // Abandoned between tiles: the image and the blocks it began are partial.
+                    if (level == 1) {
+                        contextBlocks.clear();
+                    }
+                    break;
+                }
                 setPicture(frame, image, req.background, level, serial);
                 frame.featureMs = featureMs;
                 featureMs = 0.0;
@@ -264,6 +300,9 @@ void RenderService::loop() {
                 std::lock_guard<std::mutex> lock(m_mutex);
                 m_done = std::move(frame);
             }
+        } catch (const Cancelled&) {
+            // Superseded: what this request began is dropped (its memory with it); the kept
+            // image and lastFull still describe each other.
         } catch (const std::exception& e) {
             lastFull.reset();
             std::lock_guard<std::mutex> lock(m_mutex);

@@ -1,9 +1,11 @@
 // RenderService: renders the 3D view off the UI thread, progressively (1/4, 1/2, full), with the
-// features and bricks the settings need (cached); a focal-only change recasts only the focal pixels
-// of the kept full-quality image (METHOD §7, change_set.h). Issue 6 item 1, issue 5 item 6.
+// features (FeatureCache) and bricks the settings need; a focal-only change recasts only the focal
+// pixels of the kept full-quality image (METHOD §7, change_set.h). A newer request makes the work
+// in progress stop at its next check (a feature pass's 1/64, a tile) and starts at once.
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <memory>
@@ -66,13 +68,15 @@ struct RenderedFrame {
 
 class RenderService {
 public:
-    RenderService();
+    // `features`: the cache the feature parts come from (shared with the A/B view); null: its own.
+    explicit RenderService(std::shared_ptr<FeatureCache> features = nullptr);
     ~RenderService();
     RenderService(const RenderService&) = delete;
     RenderService& operator=(const RenderService&) = delete;
 
-    // Replaces any pending request; the running level finishes, then the newest request starts
-    // at the coarse level. Returns the request's serial.
+    // Replaces any pending request; the work in progress (a feature build, a level, a recast)
+    // stops at its next check and is dropped, then the newest request starts at the coarse level.
+    // Returns the request's serial.
     std::uint64_t request(RenderRequest r);
     // The newest finished image, once.
     std::optional<RenderedFrame> takeFrame();
@@ -81,13 +85,28 @@ public:
     std::string status() const;
     // The message of the last failure (an exception in a stage), or "".
     std::string lastError() const;
+    // The feature parts of every frame come from here: a tau or hysteresis change reuses the
+    // gradient, |g| and smoothed field, a camera, TF or focal change reuses everything.
+    const std::shared_ptr<FeatureCache>& featureCache() const { return m_features; }
+
+    // When the worker last began a request: its serial and the time from request() to the start
+    // of its work, which includes the older work reaching its next check. serial 0: none yet.
+    struct StartRecord {
+        std::uint64_t serial = 0;
+        double latencyMs = 0.0;
+    };
+    StartRecord lastStart() const;
 
 private:
     void loop();
+    // True once a newer request (or the destructor) supersedes the one in progress.
+    bool superseded() const { return m_newRequest.load() || m_stop.load(); }
 
     mutable std::mutex m_mutex;
     std::condition_variable m_wake;
     std::optional<RenderRequest> m_pending;
+    std::chrono::steady_clock::time_point m_pendingSince;
+    StartRecord m_lastStart;
     std::uint64_t m_nextSerial = 0;
     std::optional<RenderedFrame> m_done;
     std::string m_status;
@@ -95,6 +114,7 @@ private:
     std::atomic<bool> m_busy{false};
     std::atomic<bool> m_stop{false};
     std::atomic<bool> m_newRequest{false};
+    std::shared_ptr<FeatureCache> m_features;
     // Last: members are built in declaration order, and the worker reads all of the above.
     std::thread m_thread;
 };

@@ -1,4 +1,4 @@
-// Workbench script parser (issue 6 tests). Whitespace-separated words; the rest of the line after
+// Workbench script parser (docs/GUI.md). Whitespace-separated words; the rest of the line after
 // `load`, `screenshot` and `set KEY` is taken verbatim (paths may contain spaces).
 // Numbers must parse completely and be finite; click fractions must lie in [0, 1].
 #include "app/core/script.h"

@@ -1,4 +1,4 @@
-// Workbench scripts (`focal --script FILE`, issue 6 tests): one step per line, '#' comments.
+// Workbench scripts (`focal --script FILE`, docs/GUI.md): one step per line, '#' comments.
 // Steps: load PATH | set KEY VALUE | slice VIEW K | click-slice VIEW U V | place-focal-at-cursor |
 // move-focal DX DY | context-off | screenshot PNG | frames N | export PNG | turntable N DIR |
 // load-preset FILE | compare B.json OUT_PREFIX | wait-for FILE. U, V in [0,1] of the view's image.

@@ -7,7 +7,6 @@
 #include <cmath>
 #include <system_error>
 
-#include "app/cli/cli_common.h"  // isBuiltInPhantom (inline: focal_cli is not linked here)
 #include "app/core/load_task.h"
 
 #ifndef FOCAL_VERSION
@@ -58,12 +57,12 @@ io::SessionLabels sessionLabels(const AppState& state) {
     if (labels.path.empty()) {
         // Built-in labels come only with the phantom (load_task's builtInLabels); `focal render`
         // rebuilds them from the phantom volume. Anything else without a file has no record.
-        if (cli::isBuiltInPhantom(state.data.path)) {
+        if (isBuiltInPhantom(state.data.path)) {
             out.source = io::SessionLabels::Source::Phantom;
         }
         return out;
     }
-    // The content hash only, no path: a path can carry patient identifiers (issue 6 item 8), like
+    // The content hash only, no path: a path can carry patient identifiers, like
     // the volume's, which is not recorded either. `focal render --labels FILE` and the Data panel
     // give the file; the hash checks it.
     out.source = io::SessionLabels::Source::File;

@@ -1,4 +1,4 @@
-// Sessions (issue 6 items 4, 5, 7): the workbench state <-> io::Preset, its label volume record
+// Sessions (docs/GUI.md): the workbench state <-> io::Preset, its label volume record
 // included, so a sidecar reproduces the 3D view with `focal render`; presets and sessions load into
 // the workbench with their labels. METHOD §0: sidecars use world positions, explicit camera.
 #pragma once

@@ -1,4 +1,4 @@
-// Script `set` keys (issue 6 tests). Numbers must parse whole and be finite; angles are degrees in
+// Script `set` keys (docs/GUI.md). Numbers must parse whole and be finite; angles are degrees in
 // the script and radians inside. Booleans: on/off, true/false, 1/0.
 // METHOD: none (plumbing to AppState).
 #include "app/core/settings_keys.h"

@@ -1,4 +1,4 @@
-// `set KEY VALUE` of workbench scripts: a named field of AppState from text (issue 6 tests).
+// `set KEY VALUE` of workbench scripts: a named field of AppState from text (docs/GUI.md).
 // Keys: window (preset name or "W L"), window.width, window.level, camera.view (standard view),
 // camera.projection, camera.yaw / camera.pitch (deg), camera.zoom (wheel steps), ui.presentation.
 #pragma once

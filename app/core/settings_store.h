@@ -1,4 +1,4 @@
-// Settings remembered between workbench runs (issue 6 item 8): window size, recent files, panel
+// Settings remembered between workbench runs (docs/GUI.md): window size, recent files, panel
 // state, last W/L preset, last session folder, in $XDG_CONFIG_HOME/focal/settings.json (else
 // ~/.config/focal/settings.json). A missing file gives the defaults; a corrupt one a warning too.
 #pragma once

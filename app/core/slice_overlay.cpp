@@ -1,4 +1,4 @@
-// Focal outline in a slice (issue 6 item 3). Containment is evaluated once per pixel centre on the
+// Focal outline in a slice (docs/GUI.md). Containment is evaluated once per pixel centre on the
 // slice plane, then the outline is the inside pixels with an outside 4-neighbour.
 // METHOD §6: FocalShape::contains (closed shape).
 #include "app/core/slice_overlay.h"

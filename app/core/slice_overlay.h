@@ -1,4 +1,4 @@
-// The focal shape's outline in a slice view (issue 6 item 3): slice pixels whose voxel centre the
+// The focal shape's outline in a slice view (paper §6): slice pixels whose voxel centre the
 // shape contains() while a 4-neighbour's centre it does not. Display work per slice pixel.
 // METHOD §6 contains(); nearest pixel centres, so the outline is exact to half a pixel.
 #pragma once

@@ -1,4 +1,4 @@
-// Slice view <-> screen <-> world mapping (issue 6 item 3; METHOD §0 worldFromIndex).
+// Slice view <-> screen <-> world mapping (paper §6; METHOD §0 worldFromIndex).
 // Pure arithmetic over SliceAxes; the panel never rounds positions, only the slice index is rounded
 // (to the nearest voxel plane, ties away from zero by std::lround).
 #include "app/core/slice_view_math.h"

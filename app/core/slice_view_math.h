@@ -1,4 +1,4 @@
-// Slice view <-> screen <-> world mapping for the slice navigator (issue 6 item 3, paper §6):
+// Slice view <-> screen <-> world mapping for the slice navigator (paper §6):
 // where a view's image sits in its panel, what world point a click hits, where a world point shows.
 // The image keeps its mm aspect ratio (spacingU : spacingV) and is centred; zoom 1 fits the panel.
 #pragma once

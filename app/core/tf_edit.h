@@ -1,4 +1,4 @@
-// TF editing math (issue 6 items 4-5), window-free and unit-tested: plot mapping, point hit test,
+// TF editing math (docs/GUI.md), window-free and unit-tested: plot mapping, point hit test,
 // add/remove/move keeping points sorted, window/level-style shift+scale of the whole TF, log
 // histogram bars, label objects from the labels present. METHOD §3: alpha per h_ref mm.
 #pragma once

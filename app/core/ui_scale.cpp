@@ -1,6 +1,6 @@
 // High-DPI scale (see the header). The UI scale is a ratio of two GLFW facts, so the same code
 // is right on X11 (points = pixels, content scale from Xft.dpi) and on systems that scale the
-// framebuffer themselves. Issue 6 item 8; METHOD: none (presentation).
+// framebuffer themselves. See docs/GUI.md; METHOD: none (presentation).
 #include "app/core/ui_scale.h"
 
 #include <algorithm>

@@ -1,4 +1,4 @@
-// High-DPI scaling of the workbench (issue 6 item 8), pure and unit-tested: from GLFW's window
+// High-DPI scaling of the workbench (docs/GUI.md), pure and unit-tested: from GLFW's window
 // size (screen coordinates = ImGui points), framebuffer size (pixels) and monitor content scale,
 // the scale of style and fonts, the pixel size of images and the point <-> pixel conversion.
 #pragma once

@@ -1,4 +1,4 @@
-// UndoHistory<T>: undo/redo of parameter edits as whole-value snapshots of T (issue 6 item 8).
+// UndoHistory<T>: undo/redo of parameter edits as whole-value snapshots of T.
 // A change is committed once input settles (no widget active), so one slider drag is one step.
 // T needs no operator==: the caller says when it changed (panels return "changed"). Bounded.
 #pragma once

@@ -1,5 +1,5 @@
-// Window/level presets of the slice navigator (issue 6 item 3), in HU (the volume's value unit).
-// The values are the ones the issue names; "auto" means renderer/slice_sampler's defaultWindow.
+// Window/level presets of the slice navigator (paper §6), in HU (the volume's value unit).
+// The values are the ones docs/GUI.md lists; "auto" means renderer/slice_sampler's defaultWindow.
 // METHOD: none (display only; slices never feed the renderer).
 #pragma once
 

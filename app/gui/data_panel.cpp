@@ -1,4 +1,4 @@
-// Data panel (issue 6 item 4): path / in-app browser / recent files / DICOM series picker, load
+// Data panel (docs/GUI.md): path / in-app browser / recent files / DICOM series picker, load
 // progress with cancel, the last error (the current volume stays), volume facts and warnings, and
 // the optional label volume. Folder listings are refreshed only when the folder changes.
 #include <imgui.h>
@@ -149,7 +149,7 @@ void drawVolumeFacts(const AppState& state) {
     }
 }
 
-// The optional label volume (issue 6 item 4), in a tree node closed by default (one line, so the
+// The optional label volume, in a tree node closed by default (one line, so the
 // panels below keep their place): a path (typed or from the browser), load, the label values it
 // holds, clear. A failure shows in the error line and keeps volume and labels.
 void drawLabels(AppState& state, const LoadTask& labelLoading, DataPanelState& ui) {

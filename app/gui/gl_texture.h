@@ -1,4 +1,4 @@
-// GlTexture: RAII OpenGL 2D texture holding an RGBA8 image for ImGui::Image (issue 6 viewport and
+// GlTexture: RAII OpenGL 2D texture holding an RGBA8 image for ImGui::Image (the 3D viewport and
 // slice views). Needs a current GL context for its whole life; not copyable.
 // Filtering: nearest for slices (voxels stay voxels), linear for the 3D view (set per texture).
 #pragma once

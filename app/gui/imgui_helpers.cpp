@@ -1,4 +1,4 @@
-// ImGui helpers (issue 6 item 8: tooltips, help markers, shadowed overlay text).
+// ImGui helpers (tooltips, help markers, shadowed overlay text).
 // METHOD: none (presentation).
 // Tooltips wrap at 35 em so long METHOD notes stay readable; shadows are offset by 1 px.
 #include "app/gui/imgui_helpers.h"

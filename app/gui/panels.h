@@ -1,6 +1,6 @@
 // The workbench panels: free functions drawXxxPanel(AppState&, ...) returning "changed", no
-// statics; their own UI-only state lives in the structs below, owned by the workbench (issue 6 item
-// 4). METHOD sections are named in each control's tooltip.
+// statics; their own UI-only state lives in the structs below, owned by the workbench
+// (docs/GUI.md). METHOD sections are named in each control's tooltip.
 #pragma once
 
 #include <filesystem>
@@ -42,7 +42,7 @@ bool drawDataPanel(AppState& state, const LoadTask& loading, const LoadTask& lab
                    DataPanelState& ui, bool& cancel);
 // Window/level presets and sliders, slice indices, the 3D cursor (paper §6 slice navigator).
 bool drawSlicePanel(AppState& state);
-// Camera: projection, standard views, reset (issue 6 item 1).
+// Camera: projection, standard views, reset.
 bool drawViewPanel(AppState& state);
 // Context mode and parameters, context off, front treatment, context TF (METHOD §5).
 bool drawContextPanel(AppState& state);
@@ -53,7 +53,7 @@ bool drawRenderingPanel(AppState& state);
 // Gradient operator, sigma, tau, hysteresis, contour source (METHOD §2).
 bool drawFeaturesPanel(AppState& state);
 
-// Transfer function editors for the context and the focal region (issue 6 item 5).
+// Transfer function editors for the context and the focal region.
 struct TfPanelState {
     TfEditorState context;
     TfEditorState focal;
@@ -61,7 +61,7 @@ struct TfPanelState {
 };
 bool drawTfPanel(AppState& state, TfPanelState& ui);
 
-// Presets and sessions (issue 6 item 4): presets/*.json listed at run time, paper figures first,
+// Presets and sessions: presets/*.json listed at run time, paper figures first,
 // and load/save of whole sessions. The workbench fills presetDirs and viewport*.
 struct PresetsPanelState {
     std::vector<std::filesystem::path> presetDirs;
@@ -79,7 +79,7 @@ bool drawPresetsPanel(AppState& state, PresetsPanelState& ui, double nowS);
 std::string loadPresetFile(AppState& state, const std::filesystem::path& path, double aspect,
                            std::string& warnings);
 
-// A/B comparison controls (issue 6 item 6); the workbench renders and shows the images.
+// A/B comparison controls; the workbench renders and shows the images.
 struct AbPanelState {
     bool open = false;
     bool haveB = false;

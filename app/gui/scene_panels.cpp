@@ -1,4 +1,4 @@
-// Context, Focal and Rendering panels (issue 6 item 4): edit RenderScene (render_settings.h,
+// Context, Focal and Rendering panels (docs/GUI.md): edit RenderScene (render_settings.h,
 // focal_shape.h, transfer_function.h presets) and return "changed"; tooltips name unit and METHOD.
 // Enum combos list every value through toString, so a new mode shows up without UI changes.
 #include <imgui.h>
@@ -169,7 +169,7 @@ bool drawFocalPanel(AppState& state) {
     changed |= ImGui::Checkbox("shading##focal", &f.shading);
     itemTooltip("Blinn-Phong headlight inside the focal region (METHOD §4).");
     changed |= ImGui::SliderFloat("outline px", &f.outlineWidthPx, 0.0f, 4.0f, "%.1f");
-    itemTooltip("Thin outline of the focal border in the image, pixels (0 = off, issue 5 item 4).");
+    itemTooltip("Thin outline of the focal border in the image, pixels (0 = off).");
     changed |= tfPresetButtons("focal", scene.focalTf);
     return changed;
 }

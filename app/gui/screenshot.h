@@ -1,4 +1,4 @@
-// Screenshot of the current GL back buffer to PNG (issue 6 item 7, the scripted GUI tests).
+// Screenshot of the current GL back buffer to PNG (the scripted GUI tests).
 // Read before glfwSwapBuffers; rows are flipped on write because GL's origin is bottom-left.
 // METHOD: none. RGB, 8 bits per channel.
 #pragma once

@@ -1,4 +1,4 @@
-// Features, Transfer functions, Presets and A/B panels (issue 6 items 4-6): edit RenderScene
+// Features, Transfer functions, Presets and A/B panels (docs/GUI.md): edit RenderScene
 // (features, TFs), load and save presets/sessions (label volume included) through app/core/session,
 // and set up the A/B comparison. Tooltips name unit and METHOD section; paper figures come first.
 #include <imgui.h>
@@ -166,7 +166,7 @@ bool drawPresetsPanel(AppState& state, PresetsPanelState& ui, double nowS) {
             ui.messageIsError = true;
         }
     }
-    itemTooltip("`focal render VOLUME --preset FILE` renders this view (issue 6 item 7).");
+    itemTooltip("`focal render VOLUME --preset FILE` renders this view.");
     ImGui::EndDisabled();
     if (!ui.message.empty()) {
         if (ui.messageIsError) {

@@ -1,4 +1,4 @@
-// Slice navigator controls (paper §6, issue 6 item 3): window/level presets (issue values) and
+// Slice navigator controls (paper §6): window/level presets (docs/GUI.md) and
 // sliders, slice indices per view, the 3D cursor in mm. W/L drags are logarithmic in the width.
 // METHOD: §0 (the cursor is a world point, LPS mm).
 #include <imgui.h>

@@ -1,4 +1,4 @@
-// One slice view of the slice navigator (paper §6, issue 6 item 3): the slice image with window/
+// One slice view of the slice navigator (paper §6, docs/GUI.md): the slice image with window/
 // level, orientation labels at the edges, the cross cursor that sets the 3D cursor, scrolling.
 // Drawn into the current ImGui window's remaining content region. Mouse: see docs/GUI.md.
 #pragma once

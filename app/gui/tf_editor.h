@@ -1,4 +1,4 @@
-// Transfer function editor widget (issue 6 items 4-5): histogram (log scale) behind the opacity
+// Transfer function editor widget (docs/GUI.md): histogram (log scale) behind the opacity
 // curve and draggable points; double-click adds, right-click removes, right-drag (or Ctrl+drag)
 // shifts/scales the whole TF like window/level; named HU-interval and label objects.
 #pragma once

@@ -1,4 +1,4 @@
-// Camera panel (issue 6 item 1): perspective/orthographic, field of view, the six standard patient
+// Camera panel (docs/GUI.md): perspective/orthographic, field of view, the six standard patient
 // views and reset. Angles shown in degrees, stored in radians (app/core/orbit_controller).
 // METHOD §1: rays through pixel centres from this camera.
 #include <imgui.h>
@@ -59,7 +59,7 @@ bool drawViewPanel(AppState& state) {
     }
     itemTooltip(
         "Centre the view on the focal region with its outline at 80 % of the view "
-        "(issue 5 item 5; the view direction is kept).");
+        "(the view direction is kept).");
     ImGui::Text("distance %.0f mm", pose.distanceMm);
     return changed;
 }

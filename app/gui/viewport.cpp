@@ -1,4 +1,4 @@
-// 3D viewport overlays and camera input (issue 6 item 1). Projection of overlays through
+// 3D viewport overlays and camera input (docs/GUI.md). Projection of overlays through
 // focal::project (renderer/core/camera.h) with the viewport rect as the image, so overlays and the
 // rendered image agree to the pixel. Triad: world L/P/S axes (LPS) in the lower-left corner.
 #include "app/gui/viewport.h"
@@ -147,7 +147,7 @@ bool drawViewport3D(AppState& state, const ScreenRect& rect, const ViewportImage
     }
     if (inside && !io.WantCaptureMouse && handlesShown && !io.KeyShift &&
         ImGui::IsMouseClicked(ImGuiMouseButton_Left)) {
-        // A click on a handle square starts a resize along its axis (issue 6 item 2).
+        // A click on a handle square starts a resize along its axis.
         const auto handles = focalHandlePoints(state.edit.scene.focal);
         double best = 7.0 * 7.0 * double(ui * ui);
         for (int i = 0; i < 6; ++i) {

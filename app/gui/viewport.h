@@ -1,4 +1,4 @@
-// The 3D viewport (issue 6 item 1): drawn in the background draw list of its screen rect, so mouse
+// The 3D viewport (docs/GUI.md): drawn in the background draw list of its screen rect, so mouse
 // gestures reach the camera only when ImGui does not want the mouse (!io.WantCaptureMouse).
 // Shows the renderer's image when there is one, and always the volume box, 3D cursor and triad.
 #pragma once

@@ -1,6 +1,6 @@
-# renderer/cache: The context / focal block cache kept between frames (METHOD §6-§7). May include: core,
-# classify.
-# The layering check (scripts/check_layering.sh) fails the build on any other include.
+# renderer/cache: The context / focal block cache kept between frames (METHOD §6-§7). May include:
+# core, classify. The layering check (scripts/check_layering.sh) fails the build on any other
+# include.
 add_library(focal_renderer_cache STATIC
     context_cache.cpp
 )

@@ -1,10 +1,11 @@
 // ContextBlockCache storage and the TF fingerprint of its key (METHOD §6, §7). The values are
-// written and read by the integrators (modes/composite_loop.h) through PixelBlocks views that
+// written and read by the integrators (integrate/unit_store.h) through PixelBlocks views that
 // CpuRenderer hands out per pixel; this file only keeps the memory and the key.
 #include "renderer/cache/context_cache.h"
 
 #include <bit>
 #include <cstring>
+#include <type_traits>
 
 #include "renderer/classify/transfer_function.h"
 
@@ -31,29 +32,14 @@ struct Fnv1a {
 
 std::uint64_t transferFunctionHash(const TransferFunction& tf) {
     Fnv1a h;
-    h.i(static_cast<std::int64_t>(tf.points.size()));
-    for (const TfPoint& p : tf.points) {
-        h.f(p.valueHu);
-        h.f(p.colour.x);
-        h.f(p.colour.y);
-        h.f(p.colour.z);
-        h.f(p.alpha);
-    }
-    h.i(static_cast<std::int64_t>(tf.objects.size()));
-    for (const TfObject& o : tf.objects) {
-        h.i(static_cast<std::int64_t>(o.kind));
-        h.f(o.loHu);
-        h.f(o.hiHu);
-        h.f(o.softEdgeHu);
-        h.i(o.label);
-        h.f(o.colour.x);
-        h.f(o.colour.y);
-        h.f(o.colour.z);
-        h.f(o.opacity);
-        h.i(o.enabled ? 1 : 0);
-    }
-    h.i(static_cast<std::int64_t>(tf.outside));
-    h.f(tf.hRefMm);
+    forEachRenderingField(tf, [&h](const auto& x) {
+        using X = std::decay_t<decltype(x)>;
+        if constexpr (std::is_same_v<X, float>) {
+            h.f(x);  // by its bits
+        } else {
+            h.i(static_cast<std::int64_t>(x));  // sizes, labels, flags and enums
+        }
+    });
     return h.h;
 }
 

@@ -67,6 +67,11 @@ struct CutBlockPieces {
     ContextBlockValue* of(std::int64_t j) {
         return block[0] == j ? pieces[0] : (block[1] == j ? pieces[1] : nullptr);
     }
+    // The region's half of block j's group (focal: its focal values), or null.
+    ContextBlockValue* of(std::int64_t j, bool focal) {
+        ContextBlockValue* group = of(j);
+        return group != nullptr ? group + (focal ? kCutPiecesPerBlock : 0) : nullptr;
+    }
     // Keeps the groups of blocks j0 and j1 (kNoBlock: none) and gives the ones missing a group
     // whose block is neither, emptied.
     void holdFor(std::int64_t j0, std::int64_t j1);
@@ -112,7 +117,8 @@ struct ContextCacheKey {
     bool operator==(const ContextCacheKey&) const = default;
 };
 
-// FNV-1a of everything a TF's classification reads (points, objects, outside, h_ref; not names).
+// FNV-1a of everything a TF's classification reads (forEachRenderingField: points, objects,
+// outside, h_ref; not names).
 std::uint64_t transferFunctionHash(const TransferFunction& tf);
 // What a focal block's value depends on beyond the key: the focal mode, its shading and its TF.
 std::uint64_t focalBlocksHash(const FocalSettings& focal, const TransferFunction& focalTf);

@@ -9,6 +9,8 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <tuple>
+#include <type_traits>
 #include <vector>
 
 #include "renderer/core/math.h"
@@ -96,6 +98,81 @@ struct TransferFunction {
     std::vector<std::string> validate() const;
 };
 
+// What classification reads of a control point, an object and a TF (every field but the names),
+// as tuples of references: the one field list that sameForRendering and transferFunctionHash
+// (cache/context_cache.h) both walk, so an equality and a fingerprint cannot disagree on a field.
+inline auto renderingFields(const TfPoint& p) {
+    return std::tie(p.valueHu, p.colour, p.alpha);
+}
+inline auto renderingFields(const TfObject& o) {
+    return std::tie(o.kind, o.loHu, o.hiHu, o.softEdgeHu, o.label, o.colour, o.opacity, o.enabled);
+}
+inline auto renderingFields(const TransferFunction& tf) {
+    return std::tie(tf.points, tf.objects, tf.outside, tf.hRefMm);
+}
+
+namespace detail {
+template <typename T>
+concept HasRenderingFields = requires(const T& x) {
+    renderingFields(x);
+};
+template <typename T>
+inline constexpr bool kIsVector = false;
+template <typename T, typename A>
+inline constexpr bool kIsVector<std::vector<T, A>> = true;
+
+template <typename T, typename F>
+void visitRenderingFields(const T& x, F& f) {
+    if constexpr (HasRenderingFields<T>) {
+        std::apply([&f](const auto&... m) { (visitRenderingFields(m, f), ...); },
+                   renderingFields(x));
+    } else if constexpr (kIsVector<T>) {
+        f(x.size());
+        for (const auto& e : x) {
+            visitRenderingFields(e, f);
+        }
+    } else if constexpr (std::is_same_v<T, vec3>) {
+        f(x.x);
+        f(x.y);
+        f(x.z);
+    } else {
+        f(x);
+    }
+}
+
+template <typename T>
+bool sameRenderingFields(const T& a, const T& b) {
+    if constexpr (HasRenderingFields<T>) {
+        return std::apply(
+            [&b](const auto&... ma) {
+                return std::apply(
+                    [&](const auto&... mb) { return (sameRenderingFields(ma, mb) && ...); },
+                    renderingFields(b));
+            },
+            renderingFields(a));
+    } else if constexpr (kIsVector<T>) {
+        return a.size() == b.size() &&
+               std::equal(a.begin(), a.end(), b.begin(),
+                          [](auto& x, auto& y) { return sameRenderingFields(x, y); });
+    } else {
+        return a == b;  // floats by value (+0 == -0; a NaN is never equal), vec3 per component
+    }
+}
+}  // namespace detail
+
+// Calls f(x) for every scalar that classification reads, in a fixed order: each list's size
+// before its elements, a colour as x, y, z; x is a std::size_t, float, int, bool or enum.
+template <typename F>
+void forEachRenderingField(const TransferFunction& tf, F&& f) {
+    detail::visitRenderingFields(tf, f);
+}
+
+// Field by field over renderingFields: true when every field classification reads is equal, so a
+// and b classify every sample alike (the names are labels only).
+inline bool sameForRendering(const TransferFunction& a, const TransferFunction& b) {
+    return detail::sameRenderingFields(a, b);
+}
+
 // Step correction (METHOD §3): alpha_k = 1 - (1 - a')^(cellOverHRef) for a cell of length
 // Delta = cellOverHRef * h_ref, as -expm1(cellOverHRef * log1p(-a')) with a' clamped to
 // [0, 1 - 2^-24]; NaN a' counts as 0 and a non-positive cell length gives 0.
@@ -113,7 +190,7 @@ inline T correctOpacity(T alphaPerHRef, T cellOverHRef) {
 // clamp(value - left_s, 0, width_s) * slope_s), the outer pieces constant (width 0). At a piece's
 // left end the result is base_s exactly, so it is zero wherever the TF's alpha is zero (a piece
 // whose ends are both zero has slope 0). Sixteen pieces fit one AVX-512 register per table, so
-// the SIMD sampler looks them up by permutes instead of gathers (docs/RENDERING.md, eighth round).
+// the SIMD sampler looks them up by permutes instead of gathers (docs/RENDERING.md).
 struct TfSegments {
     static constexpr int kMax = 16;
     int breaks = 0;     // control points; pieces = breaks + 1
@@ -264,7 +341,7 @@ private:
 TransferFunction tfPresetSoftTissue();
 TransferFunction tfPresetContrastVessels();
 TransferFunction tfPresetBone();
-// Issue 4 item 8 (VTK parity): alpha 0 up to 100 HU, linear to 0.8 at 300, 0.8 above; colour
+// The VTK-parity anchor TF: alpha 0 up to 100 HU, linear to 0.8 at 300, 0.8 above; colour
 // black at -1024, (0.55, 0.15, 0.10) at 100, (0.90, 0.45, 0.30) at 200, (1, 0.85, 0.70) at 300,
 // (1, 1, 0.95) at 700, white at 3071; h_ref = 1 mm.
 TransferFunction tfPresetAnchorVtk();

@@ -18,9 +18,9 @@ std::string_view toString(Projection p);  // "perspective", "orthographic"
 std::optional<Projection> projectionFromString(std::string_view s);
 
 // How a preset places its camera relative to the volume (resolved by placeCamera()).
-// Explicit: eye/target/up as given (relative to the volume centre in presets). Anchor: issue 4
-// item 8's frame. Fit: keep the view direction, fov and projection; choose the distance so the
-// volume's bounding sphere fills the view.
+// Explicit: eye/target/up as given (relative to the volume centre in presets). Anchor: the
+// VTK-parity anchor frame (anchorCamera). Fit: keep the view direction, fov and projection;
+// choose the distance so the volume's bounding sphere fills the view.
 enum class CameraPlacement : std::uint8_t { Explicit, Anchor, Fit };
 std::string_view toString(CameraPlacement p);  // "explicit", "anchor", "fit"
 std::optional<CameraPlacement> cameraPlacementFromString(std::string_view s);
@@ -120,7 +120,7 @@ Camera zoom(const Camera& camera, double factor);
 // by (dxPixels, dyPixels) on a width x height image (x right, y down): "grab and drag".
 Camera pan(const Camera& camera, double dxPixels, double dyPixels, int width, int height);
 
-// The anchor camera of issue 4 item 8 (VTK parity): perspective, looking at centreMm from
+// The VTK-parity anchor camera: perspective, looking at centreMm from
 // distance radiusMm / sin(15 deg) * 1.02 along (sin a cos e, -cos a cos e, sin e), a = 30 deg,
 // e = 20 deg, up +z, view angle 30 deg zoomed by 1.5 (fovY = 20 deg).
 Camera anchorCamera(const dvec3& centreMm, double radiusMm);

@@ -8,10 +8,10 @@
 #include <tbb/partitioner.h>
 
 #include <algorithm>
-#include <array>
 #include <chrono>
 #include <cmath>
 #include <memory>
+#include <optional>
 
 #include "renderer/core/hash.h"
 #include "renderer/focal/segments.h"
@@ -48,7 +48,7 @@ struct FrameSetup {
     const TfLut* contextLut = nullptr;
     const TfLut* focalLut = nullptr;
     // Per brick: 0 where the context / focal classification can see it, else the distance to
-    // the nearest such brick (brickSkipDistances); shared with the memo that made them.
+    // the nearest such brick (brickSkipDistances); shared with the cache that holds them.
     std::shared_ptr<const std::vector<std::uint8_t>> contextSkip;
     std::shared_ptr<const std::vector<std::uint8_t>> focalSkip;
     DBox3 indexBox;
@@ -57,58 +57,18 @@ struct FrameSetup {
     double zNear = 0.0;
     double zFar = 1.0;
     std::uint64_t bricksVisible = 0;
+    bool simd = true;  // CpuRendererOptions::simd
+    // RenderInputs::cancelled, asked before each tile.
+    const std::function<bool()>* cancelled = nullptr;
 };
 
 bool brickHasFinite(const BrickInfo& b) {
     return b.minValue <= b.maxValue;
 }
 
-// brickSkipDistances is a pure function of the brick counts and one visibility table, and costs
-// milliseconds on a CT-sized grid (~4 ms for both tables of the liver's 61k bricks, measured),
-// more than a small context-off frame; a per-thread memo of the last two tables keeps it out of
-// frames whose tables did not change (the common case: the camera or the focal shape moved).
-std::vector<std::uint8_t> memoSkipDistances(const BrickGrid& g,
-                                            const std::vector<std::uint8_t>& visible) {
-    struct Memo {
-        ivec3 counts{-1};
-        std::vector<std::uint8_t> visible;
-        std::vector<std::uint8_t> distances;
-    };
-    thread_local std::array<Memo, 2> memo;
-    thread_local std::size_t next = 0;
-    for (const Memo& m : memo) {
-        if (m.counts == g.brickCounts() && m.visible == visible) {
-            return m.distances;
-        }
-    }
-    Memo& m = memo[next];
-    next = 1 - next;
-    m.counts = g.brickCounts();
-    m.visible = visible;
-    m.distances = brickSkipDistances(g, visible);
-    return m.distances;
-}
-
-// What a frame's brick visibility depends on: the grid, the context mode (and iso's value, and
-// whether boundary's mask counts) and the classification of both regions.
-struct VisibilityKey {
-    std::uint64_t gridSerial = 0;
-    ivec3 counts{0};
-    ContextMode mode = ContextMode::Boundary;
-    float isoValueHu = 0.0f;
-    bool needMask = false;
-    std::uint64_t contextTfHash = 0;
-    std::uint64_t focalTfHash = 0;
-    bool operator==(const VisibilityKey&) const = default;
-};
-
-struct BrickVisibility {
-    std::shared_ptr<const std::vector<std::uint8_t>> contextSkip;
-    std::shared_ptr<const std::vector<std::uint8_t>> focalSkip;
-    std::uint64_t bricksVisible = 0;
-};
-
-BrickVisibility computeVisibility(const FrameSetup& f, const VisibilityKey& key) {
+// The tables of one frame from its grid, mode and LUTs (the LUTs are those of key's TFs).
+BrickTables computeBrickTables(const FrameSetup& f, const BrickTablesKey& key,
+                               BrickTableCache& cache) {
     const BrickGrid& g = *f.bricks;
     const int n = g.brickCount();
     std::vector<std::uint8_t> contextVisible(static_cast<std::size_t>(n), 0);
@@ -128,59 +88,40 @@ BrickVisibility computeVisibility(const FrameSetup& f, const VisibilityKey& key)
         focalVisible[static_cast<std::size_t>(id)] = foc ? 1 : 0;
         visible += ctx ? 1u : 0u;
     }
-    BrickVisibility v;
-    v.bricksVisible = visible;
-    v.contextSkip =
-        std::make_shared<const std::vector<std::uint8_t>>(memoSkipDistances(g, contextVisible));
-    v.focalSkip =
-        std::make_shared<const std::vector<std::uint8_t>>(memoSkipDistances(g, focalVisible));
-    return v;
+    BrickTables t;
+    t.bricksVisible = visible;
+    t.contextSkip = cache.skipDistances(g, contextVisible);
+    t.focalSkip = cache.skipDistances(g, focalVisible);
+    return t;
 }
 
-// The tables cost ~0.5 ms on the liver's 61k bricks (measured), 5 % of a focal move, and are
-// the same from frame to frame while only the shape or the camera moves: a per-thread memo of
-// the last two keys keeps them out of such frames.
-void buildVisibility(FrameSetup& f) {
+// The frame's brick tables, from `cache` when it holds those of an equal key (the common case:
+// the camera or the focal shape moved).
+void buildVisibility(FrameSetup& f, BrickTableCache& cache) {
     if (f.bricks == nullptr) {
         return;
     }
-    VisibilityKey key;
-    key.gridSerial = f.bricks->serial();
-    key.counts = f.bricks->brickCounts();
+    BrickTablesKey key;
+    key.grid = *f.bricks;
     key.mode = f.s.context.mode;
     key.isoValueHu = key.mode == ContextMode::Iso ? f.s.context.iso.valueHu : 0.0f;
     key.needMask = key.mode == ContextMode::Boundary && f.bricks->hasMask();
-    key.contextTfHash = transferFunctionHash(*f.contextTf);
-    key.focalTfHash = transferFunctionHash(*f.focalTf);
-    struct Memo {
-        bool used = false;
-        VisibilityKey key;
-        BrickVisibility tables;
-    };
-    thread_local std::array<Memo, 2> memo;
-    thread_local std::size_t next = 0;
-    const Memo* hit = nullptr;
-    for (const Memo& m : memo) {
-        if (m.used && m.key == key) {
-            hit = &m;
-        }
+    key.contextTf = *f.contextTf;
+    key.focalTf = *f.focalTf;
+    std::optional<BrickTables> tables = cache.find(key);
+    if (!tables) {
+        tables = computeBrickTables(f, key, cache);
+        cache.store(key, *tables);
     }
-    if (hit == nullptr) {
-        Memo& m = memo[next];
-        next = 1 - next;
-        m.tables = computeVisibility(f, key);
-        m.key = key;
-        m.used = true;
-        hit = &m;
-    }
-    f.contextSkip = hit->tables.contextSkip;
-    f.focalSkip = hit->tables.focalSkip;
-    f.bricksVisible = hit->tables.bricksVisible;
+    f.contextSkip = tables->contextSkip;
+    f.focalSkip = tables->focalSkip;
+    f.bricksVisible = tables->bricksVisible;
 }
 
-// Resolves settings and tables; returns false when there is nothing to render.
+// Resolves settings and tables (from `tables`, the renderer's own cache unless the inputs bring
+// one); returns false when there is nothing to render.
 bool setupFrame(const RenderInputs& in, const RenderSettings& settings, bool forceDouble,
-                FrameSetup& f) {
+                const CpuRendererOptions& options, BrickTableCache& tables, FrameSetup& f) {
     if (in.volume == nullptr) {
         return false;
     }
@@ -190,6 +131,7 @@ bool setupFrame(const RenderInputs& in, const RenderSettings& settings, bool for
     f.volume = &vol;
     f.features = in.features;
     f.labels = in.labels;
+    f.cancelled = in.cancelled;
     f.shape = CpuRenderer::activeShape(in, f.s);
     const double sMin = vol.minSpacingMm();
     SamplingSettings& smp = f.s.sampling;
@@ -222,7 +164,8 @@ bool setupFrame(const RenderInputs& in, const RenderSettings& settings, bool for
     const bool skipUsable = f.s.skip.bricks && !f.doublePath && in.bricks != nullptr &&
                             !in.bricks->empty() && in.bricks->volumeDims() == vol.dims();
     f.bricks = skipUsable ? in.bricks : nullptr;
-    buildVisibility(f);
+    buildVisibility(f, in.brickTables != nullptr ? *in.brickTables : tables);
+    f.simd = options.simd;
 
     f.gradEps = in.features != nullptr
                     ? static_cast<double>(in.features->epsilon())
@@ -253,6 +196,7 @@ template <typename T, typename V>
 FrameKernel<T, V> makeKernel(const FrameSetup& f, const V* voxels) {
     FrameKernel<T, V> k;
     k.field = kernel::VoxelSampler<V, T>::make(voxels, f.volume->dims());
+    k.field.simd = f.simd;
     k.volume = f.volume;
     k.features = f.features;
     k.bricks = f.bricks;
@@ -470,7 +414,7 @@ void renderTiles(const FrameSetup& f, const V* voxels, const CameraFrame& cam,
     const std::uint32_t seed = f.s.sampling.seed;
     // Only the region's tiles, one a task: the few dozen tiles of a focal move differ a lot in
     // cost (a 5-px move 1.3 % faster than the image's whole tile range under TBB's auto
-    // partitioner, paired, session 11).
+    // partitioner, paired, measured).
     const int rtx0 = region.x0 / CpuRenderer::kTileSize;
     const int rty0 = region.y0 / CpuRenderer::kTileSize;
     const int rtw =
@@ -491,8 +435,8 @@ void renderTiles(const FrameSetup& f, const V* voxels, const CameraFrame& cam,
                 const int y0 = std::max(ty * CpuRenderer::kTileSize, region.y0);
                 const int x1 = std::min((tx + 1) * CpuRenderer::kTileSize, region.x1);
                 const int y1 = std::min((ty + 1) * CpuRenderer::kTileSize, region.y1);
-                if (x0 >= x1 || y0 >= y1) {
-                    continue;
+                if (x0 >= x1 || y0 >= y1 || (f.cancelled != nullptr && (*f.cancelled)())) {
+                    continue;  // an abandoned frame leaves the tiles it did not reach as they are
                 }
                 FrameCounters& c = tileCounters[static_cast<std::size_t>(tile)];
                 PixelCacheSlot slot;
@@ -554,6 +498,7 @@ ContextCacheKey contextCacheKey(const RenderInputs& in, const FrameSetup& f, int
 
 // The whole frame, or only the set pixels of `mask` (same per-pixel code either way).
 void renderFrame(const RenderInputs& inputs, const RenderSettings& settings,
+                 const CpuRendererOptions& options, BrickTableCache& tables,
                  const PixelRegion& requested, const PixelMask* mask, Image& image,
                  FrameStats& stats) {
     const auto t0 = std::chrono::steady_clock::now();
@@ -583,7 +528,7 @@ void renderFrame(const RenderInputs& inputs, const RenderSettings& settings,
     stats.pixels = pixels;
     FrameSetup f;
     if (inputs.camera == nullptr || inputs.camera->validate().has_value() || stats.pixels == 0 ||
-        !setupFrame(inputs, settings, false, f)) {
+        !setupFrame(inputs, settings, false, options, tables, f)) {
         stats.frameMs = msSince(t0);
         return;
     }
@@ -603,7 +548,7 @@ void renderFrame(const RenderInputs& inputs, const RenderSettings& settings,
             cast = PixelRegion{0, 0, 0, 0};
         }
     }
-    // The outline (issue 5 item 4): an inner rim of the footprint, a function of the per-pixel
+    // The outline (docs/FOCAL.md): an inner rim of the footprint, a function of the per-pixel
     // ray-vs-shape test only, so a recast of the changed footprints reproduces it exactly.
     OutlinePass outline;
     const int outlineRadius = outlineRadiusPx(f.s.focal.outlineWidthPx);
@@ -693,12 +638,13 @@ const FocalShape* CpuRenderer::activeShape(const RenderInputs& inputs,
 
 void CpuRenderer::render(const RenderInputs& inputs, const RenderSettings& settings,
                          const PixelRegion& requested, Image& image, FrameStats& stats) {
-    renderFrame(inputs, settings, requested, nullptr, image, stats);
+    renderFrame(inputs, settings, m_options, m_brickTables, requested, nullptr, image, stats);
 }
 
 void CpuRenderer::render(const RenderInputs& inputs, const RenderSettings& settings,
                          const PixelMask& mask, Image& image, FrameStats& stats) {
-    renderFrame(inputs, settings, PixelRegion::whole(), &mask, image, stats);
+    renderFrame(inputs, settings, m_options, m_brickTables, PixelRegion::whole(), &mask, image,
+                stats);
 }
 
 PixelMask CpuRenderer::focalChangeMask(const RenderInputs& inputs, const RenderSettings& settings,
@@ -753,7 +699,8 @@ CpuRenderer::RayResult CpuRenderer::traceRay(const RenderInputs& inputs,
     RayResult out;
     out.firstHitT = kInfinity;
     FrameSetup f;
-    if (inputs.camera == nullptr || !setupFrame(inputs, settings, doublePrecision, f)) {
+    if (inputs.camera == nullptr ||
+        !setupFrame(inputs, settings, doublePrecision, m_options, m_brickTables, f)) {
         return out;
     }
     setupDepth(cameraFrame(*inputs.camera, 1, 1), f);

@@ -13,9 +13,20 @@
 
 namespace focal {
 
+// How one CpuRenderer computes (never what: every choice gives the same bits).
+struct CpuRendererOptions {
+    // The chunk sampler's AVX-512 code where the CPU has it, else its scalar twin (tests and the
+    // bench compare the two).
+    bool simd = true;
+};
+
 class CpuRenderer final : public Renderer {
 public:
     static constexpr int kTileSize = 16;
+
+    CpuRenderer() = default;
+    explicit CpuRenderer(const CpuRendererOptions& options) : m_options(options) {}
+    const CpuRendererOptions& options() const { return m_options; }
 
     void render(const RenderInputs& inputs, const RenderSettings& settings,
                 const PixelRegion& region, Image& image, FrameStats& stats) override;
@@ -74,6 +85,10 @@ private:
     std::array<FootprintMemo, 2> m_footprints;
     std::size_t m_nextFootprint = 0;
     PixelMask m_noFootprint;
+    CpuRendererOptions m_options;
+    // The brick tables of this renderer's recent frames, when the inputs bring no cache: owned
+    // state, so renderers never see each other's tables (traceRay is const; the cache locks).
+    mutable BrickTableCache m_brickTables;
 };
 
 }  // namespace focal

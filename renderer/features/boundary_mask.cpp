@@ -125,17 +125,30 @@ std::size_t nonMaximumSuppressionRow(const float* magnitude, ivec3 dims, int j, 
     return count;
 }
 
-float exactPercentile(const float* values, std::size_t count, float minValue, double percentile) {
+float exactPercentile(const float* values, std::size_t count, float minValue, double percentile,
+                      const ProgressCallback& progress) {
+    // Each pass in 1024 chunks with a cancel point before each: the passes are serial, and on the
+    // liver one takes tens of ms.
+    const std::size_t chunk = std::max<std::size_t>(count / 1024, 1);
+    const double perVoxel = count > 0 ? 0.5 / static_cast<double>(count) : 0.0;
+    const auto eachChunk = [&](double f0, auto&& body) {
+        for (std::size_t v0 = 0; v0 < count; v0 += chunk) {
+            reportProgress(progress, f0 + static_cast<double>(v0) * perVoxel, "percentile");
+            const std::size_t v1 = std::min(count, v0 + chunk);
+            for (std::size_t v = v0; v < v1; ++v) {
+                body(values[v]);
+            }
+        }
+    };
     // two 16-bit radix passes over order-preserving keys: exact, and independent of any chunking
     std::vector<std::uint64_t> hist(65536, 0);
     std::size_t n = 0;
-    for (std::size_t v = 0; v < count; ++v) {
-        const float x = values[v];
+    eachChunk(0.0, [&](float x) {
         if (x >= minValue) {
             ++hist[orderKey(x) >> 16];
             ++n;
         }
-    }
+    });
     if (n == 0) {
         return 0.0f;
     }
@@ -151,15 +164,14 @@ float exactPercentile(const float* values, std::size_t count, float minValue, do
         below += hist[hi];
     }
     std::fill(hist.begin(), hist.end(), 0);
-    for (std::size_t v = 0; v < count; ++v) {
-        const float x = values[v];
+    eachChunk(0.5, [&](float x) {
         if (x >= minValue) {
             const std::uint32_t key = orderKey(x);
             if ((key >> 16) == hi) {
                 ++hist[key & 0xffffu];
             }
         }
-    }
+    });
     std::uint32_t lo = 0;
     for (; lo < 65536; ++lo) {
         if (below + hist[lo] > rank) {
@@ -170,14 +182,31 @@ float exactPercentile(const float* values, std::size_t count, float minValue, do
     return fromOrderKey((hi << 16) | lo);
 }
 
-std::size_t applyHysteresis(std::uint8_t* mask, const float* magnitude, ivec3 dims, float tauHigh) {
+std::size_t applyHysteresis(std::uint8_t* mask, const float* magnitude, ivec3 dims, float tauHigh,
+                            const ProgressCallback& progress, double f0, double f1) {
     const auto nx = static_cast<std::size_t>(dims.x);
     const auto nxy = nx * static_cast<std::size_t>(dims.y);
     const std::size_t count = nxy * static_cast<std::size_t>(dims.z);
     constexpr std::uint8_t kKept = 2;
+    // A cancel point after every 1/1024 of a voxel count of work (so at least every 1/64 of the
+    // pass): a seed scanned or a voxel relabelled is one unit, a voxel filled 27 (its neighbours
+    // are read), so the points are about evenly spaced in time, and one seed that fills the whole
+    // mask is interrupted too.
+    const std::size_t step = std::max<std::size_t>(count / 1024, 1);
+    const double half = 0.5 * (f1 - f0) / static_cast<double>(std::max<std::size_t>(count, 1));
+    std::size_t work = 0;
+    const auto tick = [&](std::size_t where, std::size_t units) {  // where: 0 .. 2 count
+        work += units;
+        if (work >= step) {
+            work = 0;
+            reportProgress(progress, f0 + half * static_cast<double>(where), "hysteresis");
+        }
+    };
+    reportProgress(progress, f0, "hysteresis");
     std::vector<std::size_t> stack;
     std::size_t kept = 0;
     for (std::size_t seed = 0; seed < count; ++seed) {
+        tick(seed, 1);
         if (mask[seed] != 1 || !(magnitude[seed] >= tauHigh)) {
             continue;
         }
@@ -185,6 +214,7 @@ std::size_t applyHysteresis(std::uint8_t* mask, const float* magnitude, ivec3 di
         ++kept;
         stack.push_back(seed);
         while (!stack.empty()) {
+            tick(seed, 27);
             const std::size_t v = stack.back();
             stack.pop_back();
             const int i = static_cast<int>(v % nx);
@@ -216,8 +246,10 @@ std::size_t applyHysteresis(std::uint8_t* mask, const float* magnitude, ivec3 di
         }
     }
     for (std::size_t v = 0; v < count; ++v) {
+        tick(count + v, 1);
         mask[v] = mask[v] == kKept ? 1 : 0;
     }
+    reportProgress(progress, f1, "hysteresis");
     return kept;
 }
 

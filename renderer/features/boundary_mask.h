@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "renderer/core/math.h"
+#include "renderer/core/progress.h"
 
 namespace focal {
 
@@ -32,10 +33,18 @@ std::size_t nonMaximumSuppressionRow(const float* magnitude, ivec3 dims, int j, 
 
 // The value of nearest rank ceil(p/100 · N) (1-based) among values v >= minValue (NaN ignored);
 // p clamped to [0, 100]; 0 when no value qualifies. Exact: equals nth_element on the filtered copy.
-float exactPercentile(const float* values, std::size_t count, float minValue, double percentile);
+// Asks `progress` (stage "percentile", fraction 0..1 over both passes) before every 1/1024 of each
+// of its two passes, and throws Cancelled when told to stop.
+float exactPercentile(const float* values, std::size_t count, float minValue, double percentile,
+                      const ProgressCallback& progress = {});
 
 // Keeps the mask voxels that are 26-connected (through mask voxels) to a voxel with |g| >= tauHigh;
 // clears the rest. Returns the number kept. Serial flood fill: the result is a set, order-free.
-std::size_t applyHysteresis(std::uint8_t* mask, const float* magnitude, ivec3 dims, float tauHigh);
+// Asks `progress` (stage "hysteresis", fractions f0..f1) after every 1/1024 of a voxel count of
+// work (seeds scanned, voxels filled, voxels relabelled) and throws Cancelled when told to stop;
+// the mask is then partly relabelled, and the caller drops it.
+std::size_t applyHysteresis(std::uint8_t* mask, const float* magnitude, ivec3 dims, float tauHigh,
+                            const ProgressCallback& progress = {}, double f0 = 0.0,
+                            double f1 = 1.0);
 
 }  // namespace focal

@@ -8,9 +8,9 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <limits>
+#include <memory>
 
 #include "renderer/core/check.h"
 #include "renderer/features/feature_volumes.h"
@@ -46,8 +46,6 @@ BrickGrid BrickGrid::build(const Volume& volume, const FeatureVolumes* features,
     g.m_volumeDims = volume.dims();
     const ivec3 n = volume.dims();
     g.m_counts = (n + brickSize - 1) / brickSize;
-    static std::atomic<std::uint64_t> serials{0};
-    g.m_serial = ++serials;
     const float* mag = features != nullptr ? features->magnitudeData() : nullptr;
     const std::uint8_t* mask = features != nullptr ? features->maskData() : nullptr;
     if (features != nullptr) {
@@ -55,7 +53,8 @@ BrickGrid BrickGrid::build(const Volume& volume, const FeatureVolumes* features,
     }
     g.m_hasMagnitude = mag != nullptr;
     g.m_hasMask = mask != nullptr;
-    g.m_bricks.resize(static_cast<std::size_t>(g.brickCount()));
+    const std::shared_ptr<BrickInfo[]> bricks =
+        std::make_shared<BrickInfo[]>(static_cast<std::size_t>(g.brickCount()));
     const int brickRows = g.m_counts.y * g.m_counts.z;
     detail::StageProgress pr(progress, "bricks", 0.0, 1.0, static_cast<std::size_t>(brickRows));
     tbb::parallel_for(
@@ -108,13 +107,28 @@ BrickGrid BrickGrid::build(const Volume& volume, const FeatureVolumes* features,
                     }
                     info.maxMagnitude = mg;
                     info.anyMask = any;
-                    g.m_bricks[static_cast<std::size_t>(g.brickId(bx, by, bz))] = info;
+                    bricks[static_cast<std::ptrdiff_t>(g.brickId(bx, by, bz))] = info;
                 }
                 pr.advance(1);
             }
         });
     pr.finish();
+    g.m_bricks = bricks;
     return g;
+}
+
+bool BrickGrid::operator==(const BrickGrid& other) const {
+    if (m_brickSize != other.m_brickSize || m_volumeDims != other.m_volumeDims ||
+        m_counts != other.m_counts || m_hasMagnitude != other.m_hasMagnitude ||
+        m_hasMask != other.m_hasMask) {
+        return false;
+    }
+    if (m_bricks == other.m_bricks) {
+        return true;
+    }
+    const std::ptrdiff_t n = brickCount();
+    return n == 0 || (m_bricks != nullptr && other.m_bricks != nullptr &&
+                      std::equal(m_bricks.get(), m_bricks.get() + n, other.m_bricks.get()));
 }
 
 std::vector<std::uint8_t> brickSkipDistances(const BrickGrid& grid,

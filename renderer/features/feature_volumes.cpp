@@ -1,4 +1,4 @@
-// FeatureSettings, FeatureVolumes (gradient, |g|, boundary mask, contour) and FeatureCache.
+// FeatureSettings, FeatureVolumes (gradient, |g|, boundary mask) and FeatureCache.
 // METHOD §2 (features, eps rule, tau), §7 (build only what is read, once).
 // Choices: two passes over rows (|g|, then quantised gradient + NMS fused); per-row outputs only,
 // so any TBB split gives the same bytes; non-finite |g| (overflow) is stored as 0 (flat).
@@ -74,15 +74,13 @@ bool operator==(const FeatureSettings& a, const FeatureSettings& b) {
 FeatureVolumes::FeatureVolumes(const Volume& volume, FeatureSettings settings,
                                std::shared_ptr<const Magnitude> magnitude,
                                std::shared_ptr<const Gradient> gradient,
-                               std::shared_ptr<const Mask> mask,
-                               std::shared_ptr<const Contour> contour)
+                               std::shared_ptr<const Mask> mask)
     : m_settings(settings),
       m_dims(volume.dims()),
       m_count(volume.voxelCount()),
       m_magnitude(std::move(magnitude)),
       m_gradient(std::move(gradient)),
-      m_maskPart(std::move(mask)),
-      m_contour(std::move(contour)) {
+      m_maskPart(std::move(mask)) {
     if (m_magnitude) {
         FOCAL_CHECK(m_magnitude->values.size() == m_count, "|g| matches the volume");
         m_mag = m_magnitude->values.data();
@@ -96,10 +94,6 @@ FeatureVolumes::FeatureVolumes(const Volume& volume, FeatureSettings settings,
     if (m_maskPart) {
         FOCAL_CHECK(m_maskPart->values.size() == m_count, "mask matches the volume");
         m_mask = m_maskPart->values.data();
-    }
-    if (m_contour) {
-        FOCAL_CHECK(m_contour->values.size() == m_count, "contour matches the volume");
-        m_contourV = m_contour->values.data();
     }
 }
 
@@ -116,8 +110,6 @@ std::size_t FeatureVolumes::memoryBytes() const {
         b += m_gradient->quantised.size() * sizeof(m_gradient->quantised[0]);
     if (m_maskPart)
         b += m_maskPart->values.size();
-    if (m_contour)
-        b += m_contour->values.size() * sizeof(float);
     return b;
 }
 
@@ -129,16 +121,21 @@ double msSince(Clock::time_point t0) {
 }
 
 struct Parts {
+    std::shared_ptr<const std::vector<float>> smoothed;  // sigma > 0: the field the passes read
     std::shared_ptr<const FeatureVolumes::Magnitude> mag;
     std::shared_ptr<const FeatureVolumes::Gradient> grad;
     std::shared_ptr<const FeatureVolumes::Mask> mask;
-    std::shared_ptr<const FeatureVolumes::Contour> contour;
 };
 
-float resolveTau(TauMode mode, double tau, const FeatureVolumes::Magnitude& mag) {
+float resolveTau(TauMode mode, double tau, const FeatureVolumes::Magnitude& mag,
+                 const ProgressCallback& progress) {
     double t = tau;
     if (mode == TauMode::Percentile) {
-        t = exactPercentile(mag.values.data(), mag.values.size(), mag.epsilon, tau);
+        // The percentile's own fractions would run backwards here: the build stays at 0.55.
+        const ProgressCallback at = [&progress](double, const std::string& stage) {
+            return !progress || progress(0.55, stage);
+        };
+        t = exactPercentile(mag.values.data(), mag.values.size(), mag.epsilon, tau, at);
     }
     if (!(t > 0.0) || !std::isfinite(t)) {
         return 0.0f;  // negative, NaN or Inf settings fall back to the paper's tau = 0
@@ -156,40 +153,45 @@ inline std::int16_t quantise(float g, float invScale) {
     return static_cast<std::int16_t>(q + (q >= 0.0f ? 0.5f : -0.5f));
 }
 
-// Builds what `request` needs and `have` lacks. Fractions: smoothing 0-0.25, |g| -0.55, pass 2
-// -0.9.
+// Builds what `request` needs and `have` lacks (a smoothed field in `have` is used, not rebuilt).
+// Fractions: smoothing 0-0.25, |g| -0.55, percentile and pass 2 -0.9, hysteresis -1.
 Parts ensureParts(const Volume& volume, const FeatureSettings& s, FeatureRequest request,
                   Parts have, const ProgressCallback& progress,
                   FeatureVolumes::BuildTimings* timings) {
     FeatureVolumes::BuildTimings local;
     FeatureVolumes::BuildTimings& t = timings != nullptr ? *timings : local;
-    const bool wantMask = request.mask || request.contour;
-    if (!request.gradient && !wantMask) {
+    if (!request.gradient && !request.mask) {
         return have;
     }
     const bool needMag = !have.mag;
     const bool needGrad = request.gradient && !have.grad;
-    const bool needMask = wantMask && !have.mask;
-    const bool needContour = request.contour && !have.contour;
+    const bool needMask = request.mask && !have.mask;
+    if (!needMag && !needGrad && !needMask) {
+        return have;
+    }
     const ivec3 n = volume.dims();
     const std::size_t count = volume.voxelCount();
     const auto nx = static_cast<std::size_t>(n.x);
     const int rows = n.y * n.z;
 
-    const std::vector<float> sanitised = sanitisedFeatureInput(volume);
-    std::vector<float> smoothed;
-    if ((needMag || needGrad || needMask) && s.sigmaMm > 0.0) {
+    const bool smooth = s.sigmaMm > 0.0;
+    std::vector<float> sanitised;
+    if (!smooth || !have.smoothed) {
+        sanitised = sanitisedFeatureInput(volume);
+    }
+    if (smooth && !have.smoothed) {
         const auto t0 = Clock::now();
-        smoothed = gaussianSmooth(volume, sanitised, s.sigmaMm, progress, 0.0, 0.25);
+        have.smoothed = std::make_shared<const std::vector<float>>(
+            gaussianSmooth(volume, sanitised, s.sigmaMm, progress, 0.0, 0.25));
         t.smoothingMs = msSince(t0);
     }
-    const ScalarFieldView view = fieldView(volume, smoothed.empty() ? sanitised : smoothed);
+    const ScalarFieldView view = fieldView(volume, smooth ? *have.smoothed : sanitised);
     const GradientRowKernel kernel(view, s.gradientOperator, volume.indexFromWorldLinear());
 
     if (needMag) {
         const auto t0 = Clock::now();
         auto mag = std::make_shared<FeatureVolumes::Magnitude>();
-        mag->values.resize(count);
+        detail::growZeroed(mag->values, count, progress, 0.25, "gradient magnitude");
         std::vector<float> rowMax(static_cast<std::size_t>(rows), 0.0f);
         detail::StageProgress pr(progress, "gradient magnitude", 0.25, 0.55,
                                  static_cast<std::size_t>(rows));
@@ -231,25 +233,32 @@ Parts ensureParts(const Volume& volume, const FeatureSettings& s, FeatureRequest
         std::shared_ptr<FeatureVolumes::Mask> mask;
         NmsParams nms;
         float tauHigh = 0.0f;
+        // The thresholds first, the big buffers after: a build superseded during the percentile
+        // has fewer bytes to give back.
+        float tauLow = 0.0f;
+        if (needMask) {
+            const auto tp = Clock::now();
+            reportProgress(progress, 0.55, "percentile");  // also a cancel point
+            tauHigh = resolveTau(s.tauMode, s.tau, mag, progress);
+            tauLow = s.hysteresis
+                         ? std::min(resolveTau(s.tauMode, s.tauLow, mag, progress), tauHigh)
+                         : tauHigh;
+            t.percentileMs = s.tauMode == TauMode::Percentile ? msSince(tp) : 0.0;
+        }
         if (needGrad) {
             grad = std::make_shared<FeatureVolumes::Gradient>();
-            grad->quantised.resize(count);
+            detail::growZeroed(grad->quantised, count, progress, 0.55,
+                               needMask ? "boundary mask" : "gradient");
             grad->scale = mag.maxValue > 0.0f ? mag.maxValue / 32767.0f : 0.0f;
         }
         if (needMask) {
-            const auto tp = Clock::now();
             mask = std::make_shared<FeatureVolumes::Mask>();
-            mask->values.resize(count);
-            reportProgress(progress, 0.55, "percentile");  // also a cancel point
-            tauHigh = resolveTau(s.tauMode, s.tau, mag);
-            const float tauLow =
-                s.hysteresis ? std::min(resolveTau(s.tauMode, s.tauLow, mag), tauHigh) : tauHigh;
+            detail::growZeroed(mask->values, count, progress, 0.55, "boundary mask");
             mask->tauAbsolute = tauHigh;
             mask->tauLowAbsolute = tauLow;
             nms.indexFromWorld = mat3(volume.indexFromWorldLinear());
             nms.tau = tauLow;
             nms.epsilon = mag.epsilon;
-            t.percentileMs = s.tauMode == TauMode::Percentile ? msSince(tp) : 0.0;
         }
         const auto t0 = Clock::now();
         const float invScale = grad && grad->scale > 0.0f ? 1.0f / grad->scale : 0.0f;
@@ -291,10 +300,9 @@ Parts ensureParts(const Volume& volume, const FeatureSettings& s, FeatureRequest
                 total += c;
             if (s.hysteresis) {
                 const auto th = Clock::now();
-                reportProgress(progress, 0.9, "hysteresis");
-                total = applyHysteresis(mask->values.data(), mag.values.data(), n, tauHigh);
+                total = applyHysteresis(mask->values.data(), mag.values.data(), n, tauHigh,
+                                        progress, 0.9, 1.0);
                 t.hysteresisMs = msSince(th);
-                reportProgress(progress, 0.95, "hysteresis");
             }
             mask->boundaryVoxels = total;
             have.mask = std::move(mask);
@@ -304,32 +312,6 @@ Parts ensureParts(const Volume& volume, const FeatureSettings& s, FeatureRequest
         }
     }
 
-    if (needContour) {
-        const auto t0 = Clock::now();
-        auto contour = std::make_shared<FeatureVolumes::Contour>();
-        contour->values.resize(count);
-        const std::uint8_t* m = have.mask->values.data();
-        const bool useMag = s.contourSource == ContourSource::GradientMagnitude;
-        detail::StageProgress pr(progress, "contour", 0.95, 1.0, (count + 65535) / 65536);
-        tbb::parallel_for(
-            tbb::blocked_range<std::size_t>(0, count, 65536),
-            [&](const tbb::blocked_range<std::size_t>& rg) {
-                if (pr.cancelled()) {
-                    return;
-                }
-                pr.advance(1);
-                for (std::size_t v = rg.begin(); v != rg.end(); ++v) {
-                    const float value = useMag               ? mag.values[v]
-                                        : !sanitised.empty() ? sanitised[v]
-                                                             : volume.valueAt(v);
-                    contour->values[v] = m[v] != 0 ? value : 0.0f;
-                }
-            },
-            tbb::simple_partitioner());
-        pr.finish();
-        have.contour = std::move(contour);
-        t.contourMs = msSince(t0);
-    }
     reportProgress(progress, 1.0, "features");
     return have;
 }
@@ -343,14 +325,15 @@ std::shared_ptr<const FeatureVolumes> FeatureVolumes::build(const VolumePtr& vol
                                                             BuildTimings* timings) {
     FOCAL_CHECK(volume != nullptr, "a volume");
     const Parts p = ensureParts(*volume, settings, request, {}, progress, timings);
-    return std::make_shared<const FeatureVolumes>(*volume, settings, p.mag, p.grad, p.mask,
-                                                  p.contour);
+    return std::make_shared<const FeatureVolumes>(*volume, settings, p.mag, p.grad, p.mask);
 }
 
 FeatureVolumesPtr FeatureCache::get(const VolumePtr& volume, const FeatureSettings& settings,
                                     FeatureRequest request, const ProgressCallback& progress) {
     FOCAL_CHECK(volume != nullptr, "a volume");
+    const bool any = request.gradient || request.mask;
     const std::uint64_t h = volume->contentHash();
+    const SmoothKey sk{h, settings.sigmaMm};
     const GradKey gk{h, static_cast<int>(settings.gradientOperator), settings.sigmaMm};
     const MaskKey mk{h,
                      static_cast<int>(settings.gradientOperator),
@@ -359,7 +342,6 @@ FeatureVolumesPtr FeatureCache::get(const VolumePtr& volume, const FeatureSettin
                      settings.tau,
                      settings.hysteresis,
                      settings.hysteresis ? settings.tauLow : 0.0};
-    const ContourKey ck{mk, static_cast<int>(settings.contourSource)};
     const auto find = [this](auto& map, const auto& key) {
         const auto it = map.find(key);
         if (it == map.end()) {
@@ -368,20 +350,32 @@ FeatureVolumesPtr FeatureCache::get(const VolumePtr& volume, const FeatureSettin
         it->second.second = ++m_tick;
         return it->second.first;
     };
+    // Only the parts this request reads are looked up (and so only they are returned).
     Parts have;
     {
         std::lock_guard<std::mutex> lock(m_mutex);
-        have.mag = find(m_magnitudes, gk);
-        have.grad = find(m_gradients, gk);
-        have.mask = find(m_masks, mk);
-        have.contour = find(m_contours, ck);
+        if (any) {
+            have.mag = find(m_magnitudes, gk);
+        }
+        if (request.gradient) {
+            have.grad = find(m_gradients, gk);
+        }
+        if (request.mask) {
+            have.mask = find(m_masks, mk);
+        }
+        const bool complete =
+            have.mag && (!request.gradient || have.grad) && (!request.mask || have.mask);
+        if (any && !complete && settings.sigmaMm > 0.0) {
+            have.smoothed = find(m_smoothed, sk);
+        }
     }
     const Parts before = have;
     have = ensureParts(*volume, settings, request, have, progress, nullptr);
     {
         std::lock_guard<std::mutex> lock(m_mutex);
         std::uint64_t& tick = m_tick;
-        const auto store = [&tick](auto& map, const auto& key, auto& part, int& counter) {
+        const auto store = [&tick](auto& map, const auto& key, auto& part, int& counter,
+                                   std::size_t keep) {
             if (!part)
                 return;
             auto [it, inserted] = map.emplace(key, std::make_pair(part, std::uint64_t{0}));
@@ -391,7 +385,7 @@ FeatureVolumesPtr FeatureCache::get(const VolumePtr& volume, const FeatureSettin
                 part = it->second.first;  // a concurrent get stored it first: share that one
             }
             it->second.second = ++tick;
-            while (map.size() > kKeepPerKind) {
+            while (map.size() > keep) {
                 auto oldest = map.begin();
                 for (auto e = map.begin(); e != map.end(); ++e) {
                     if (e->second.second < oldest->second.second)
@@ -400,24 +394,24 @@ FeatureVolumesPtr FeatureCache::get(const VolumePtr& volume, const FeatureSettin
                 map.erase(oldest);
             }
         };
-        const bool builtAny = (have.mag != before.mag) || (have.grad != before.grad) ||
-                              (have.mask != before.mask) || (have.contour != before.contour);
+        const bool builtAny = (have.smoothed != before.smoothed) || (have.mag != before.mag) ||
+                              (have.grad != before.grad) || (have.mask != before.mask);
+        if (have.smoothed != before.smoothed)
+            store(m_smoothed, sk, have.smoothed, m_stats.smoothingBuilds, kKeepSmoothed);
         if (have.mag != before.mag)
-            store(m_magnitudes, gk, have.mag, m_stats.magnitudeBuilds);
+            store(m_magnitudes, gk, have.mag, m_stats.magnitudeBuilds, kKeepPerKind);
         if (have.grad != before.grad)
-            store(m_gradients, gk, have.grad, m_stats.gradientBuilds);
+            store(m_gradients, gk, have.grad, m_stats.gradientBuilds, kKeepPerKind);
         if (have.mask != before.mask)
-            store(m_masks, mk, have.mask, m_stats.maskBuilds);
-        if (have.contour != before.contour)
-            store(m_contours, ck, have.contour, m_stats.contourBuilds);
+            store(m_masks, mk, have.mask, m_stats.maskBuilds, kKeepPerKind);
         if (!builtAny)
             ++m_stats.hits;
         m_recent.erase(std::remove(m_recent.begin(), m_recent.end(), h), m_recent.end());
         m_recent.push_back(h);
         evictLocked(h);
     }
-    return std::make_shared<const FeatureVolumes>(*volume, settings, have.mag, have.grad, have.mask,
-                                                  have.contour);
+    return std::make_shared<const FeatureVolumes>(*volume, settings, have.mag, have.grad,
+                                                  have.mask);
 }
 
 void FeatureCache::evictLocked(std::uint64_t keepHash) {
@@ -431,21 +425,19 @@ void FeatureCache::evictLocked(std::uint64_t keepHash) {
                 it = std::get<0>(it->first) == old ? map.erase(it) : std::next(it);
             }
         };
+        drop(m_smoothed);
         drop(m_magnitudes);
         drop(m_gradients);
         drop(m_masks);
-        for (auto it = m_contours.begin(); it != m_contours.end();) {
-            it = std::get<0>(std::get<0>(it->first)) == old ? m_contours.erase(it) : std::next(it);
-        }
     }
 }
 
 void FeatureCache::clear() {
     std::lock_guard<std::mutex> lock(m_mutex);
+    m_smoothed.clear();
     m_magnitudes.clear();
     m_gradients.clear();
     m_masks.clear();
-    m_contours.clear();
     m_recent.clear();
 }
 

@@ -1,7 +1,7 @@
-// FeatureSettings, FeatureVolumes (gradient, |g|, boundary mask, contour) and FeatureCache.
+// FeatureSettings, FeatureVolumes (gradient, |g|, boundary mask) and FeatureCache.
 // METHOD §0 (frames, clamp-to-edge trilinear, nested lerp), §2 (features), §7 (build only what is
 // read). Choices: gradient stored world-frame as int16 x3 with one per-volume scale; |g| float;
-// mask uint8.
+// mask uint8; no contour volume (dmip reads the mask and f or |g| itself, docs/FEATURES.md).
 #pragma once
 
 #include <array>
@@ -35,7 +35,8 @@ enum class TauMode : std::uint8_t { Absolute, Percentile };
 const char* toString(TauMode mode);  // "absolute", "percentile"
 std::optional<TauMode> tauModeFromString(std::string_view s);
 
-// What the contour volume (dmip) holds where M = 1; it is 0 where M = 0.
+// What `dmip` takes the maximum of over the mask voxels' cells (METHOD §2's contour volume, which
+// dmip evaluates where it samples instead of storing it): the value f or |g|.
 enum class ContourSource : std::uint8_t { Value, GradientMagnitude };
 const char* toString(ContourSource source);  // "value", "gradient"
 std::optional<ContourSource> contourSourceFromString(std::string_view s);
@@ -55,8 +56,7 @@ bool operator==(const FeatureSettings& a, const FeatureSettings& b);
 // Which parts to build. |g| is built whenever anything is asked (mask, bricks and eps need it).
 struct FeatureRequest {
     bool gradient = false;  // world gradient vectors (normals, shading, silhouette)
-    bool mask = false;      // boundary mask
-    bool contour = false;   // contour volume (implies mask)
+    bool mask = false;      // boundary mask (boundary and dmip contexts, the mask debug view)
 };
 
 // Immutable feature data of one volume. Parts are shared between FeatureVolumes objects that agree
@@ -81,14 +81,10 @@ public:
         float tauLowAbsolute = 0.0f;  // hysteresis low threshold applied (== tauAbsolute if off)
         std::uint64_t boundaryVoxels = 0;
     };
-    struct Contour {
-        std::vector<float> values;  // CT value (or |g|) where M = 1, 0 elsewhere
-    };
 
     FeatureVolumes(const Volume& volume, FeatureSettings settings,
                    std::shared_ptr<const Magnitude> magnitude,
-                   std::shared_ptr<const Gradient> gradient, std::shared_ptr<const Mask> mask,
-                   std::shared_ptr<const Contour> contour);
+                   std::shared_ptr<const Gradient> gradient, std::shared_ptr<const Mask> mask);
 
     // Wall time per build stage (ms), 0 for a stage that did not run.
     struct BuildTimings {
@@ -97,11 +93,10 @@ public:
         double vectorsAndMaskMs = 0.0;  // quantised gradient and/or NMS (one fused pass)
         double percentileMs = 0.0;
         double hysteresisMs = 0.0;
-        double contourMs = 0.0;
     };
 
     // Builds the requested parts without a cache (tests, CLI). Throws Cancelled when progress says
-    // stop (everything allocated is freed).
+    // stop (everything allocated is freed); every pass asks it at least every 1/64 of its work.
     static std::shared_ptr<const FeatureVolumes> build(const VolumePtr& volume,
                                                        const FeatureSettings& settings,
                                                        FeatureRequest request,
@@ -113,7 +108,6 @@ public:
     bool hasMagnitude() const { return m_mag != nullptr; }
     bool hasGradient() const { return m_grad != nullptr; }
     bool hasMask() const { return m_mask != nullptr; }
-    bool hasContour() const { return m_contour != nullptr; }
 
     // eps of METHOD §2 (value/mm): |g| < eps is flat (never boundary, never a silhouette term).
     float epsilon() const { return m_epsilon; }
@@ -161,18 +155,12 @@ public:
     // Trilinear of the 0/1 mask: the soft mask in [0, 1].
     float maskAt(const vec3& p) const { return trilinear(m_mask, p); }
 
-    // --- contour volume (dmip): value (or |g|) where M = 1, else 0 ---
-    float contourAtVoxel(int i, int j, int k) const { return m_contourV[linearIndex(i, j, k)]; }
-    float contourAt(const vec3& p) const { return trilinear(m_contourV, p); }
-
     // Raw arrays (x fastest), for the brick grid, debug views and writers; null when not built.
     const float* magnitudeData() const { return m_mag; }
     const std::uint8_t* maskData() const { return m_mask; }
-    const float* contourData() const { return m_contourV; }
     const std::shared_ptr<const Magnitude>& magnitudePart() const { return m_magnitude; }
     const std::shared_ptr<const Gradient>& gradientPart() const { return m_gradient; }
     const std::shared_ptr<const Mask>& maskPart() const { return m_maskPart; }
-    const std::shared_ptr<const Contour>& contourPart() const { return m_contour; }
     std::size_t memoryBytes() const;  // bytes held by the parts
 
 private:
@@ -199,11 +187,9 @@ private:
     std::shared_ptr<const Magnitude> m_magnitude;
     std::shared_ptr<const Gradient> m_gradient;
     std::shared_ptr<const Mask> m_maskPart;
-    std::shared_ptr<const Contour> m_contour;
     const float* m_mag = nullptr;
     const std::array<std::int16_t, 3>* m_grad = nullptr;
     const std::uint8_t* m_mask = nullptr;
-    const float* m_contourV = nullptr;
     float m_gradScale = 0.0f;
     float m_epsilon = 0.0f;
 };
@@ -211,32 +197,36 @@ private:
 using FeatureVolumesPtr = std::shared_ptr<const FeatureVolumes>;
 
 // Lazily builds and keeps feature parts keyed by (volume contentHash, the settings that affect each
-// part): |g| and gradient by (operator, sigma); the mask also by the tau settings; the contour also
-// by its source. Camera, TF and focal changes never reach it, so nothing is recomputed for them.
-// get() is thread-safe; two concurrent misses may both build, the first stored result wins.
+// part): the smoothed field by sigma; |g| and the gradient also by the operator; the mask also by
+// the tau settings. So a tau or hysteresis change builds only a mask, from the kept |g| and
+// smoothed field; an operator change reuses the smoothed field; a sigma change builds every part
+// again. Camera, TF and focal changes never reach it. get() is thread-safe; two concurrent misses
+// may both build, the first stored result wins.
 class FeatureCache {
 public:
     explicit FeatureCache(std::size_t maxVolumes = 2) : m_maxVolumes(maxVolumes) {}
 
-    // Returns features with at least the requested parts (and any already built for these
-    // settings).
+    // Returns features with exactly the requested parts (|g| whenever anything is asked), the
+    // bytes FeatureVolumes::build gives: the modes look at hasGradient(), so a part kept for an
+    // earlier request must not change this one's picture. Cancelled as build() is; a cancelled
+    // call stores nothing and frees what it allocated.
     FeatureVolumesPtr get(const VolumePtr& volume, const FeatureSettings& settings,
                           FeatureRequest request, const ProgressCallback& progress = {});
     void clear();
 
     struct Stats {
+        int smoothingBuilds = 0;  // Gaussian pre-smoothing runs (sigma > 0 only)
         int magnitudeBuilds = 0;
         int gradientBuilds = 0;
         int maskBuilds = 0;
-        int contourBuilds = 0;
         int hits = 0;  // get() calls that built nothing
     };
     Stats stats() const;
 
 private:
+    using SmoothKey = std::tuple<std::uint64_t, double>;     // hash, sigma
     using GradKey = std::tuple<std::uint64_t, int, double>;  // hash, operator, sigma
     using MaskKey = std::tuple<std::uint64_t, int, double, int, double, bool, double>;
-    using ContourKey = std::tuple<MaskKey, int>;
 
     void evictLocked(std::uint64_t keepHash);
 
@@ -247,13 +237,17 @@ private:
     // used dropped), so dragging a sigma or tau slider does not pile up volumes; parts still held
     // by a FeatureVolumes stay alive through their shared_ptr.
     static constexpr std::size_t kKeepPerKind = 4;
+    // The smoothed field (a float per voxel) of the last sigma only: a tau change needs it for the
+    // mask's gradient rows, and smoothing again costs nearly as much as the mask pass itself
+    // (liver, sigma 1 mm: 0.70 s against 0.84 s, docs/FEATURES.md).
+    static constexpr std::size_t kKeepSmoothed = 1;
     template <typename P>
     using Entry = std::pair<std::shared_ptr<const P>, std::uint64_t>;
     std::uint64_t m_tick = 0;
+    std::map<SmoothKey, Entry<std::vector<float>>> m_smoothed;
     std::map<GradKey, Entry<FeatureVolumes::Magnitude>> m_magnitudes;
     std::map<GradKey, Entry<FeatureVolumes::Gradient>> m_gradients;
     std::map<MaskKey, Entry<FeatureVolumes::Mask>> m_masks;
-    std::map<ContourKey, Entry<FeatureVolumes::Contour>> m_contours;
     Stats m_stats;
 };
 

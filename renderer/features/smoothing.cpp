@@ -20,7 +20,9 @@ StageProgress::StageProgress(const ProgressCallback& callback, std::string stage
       m_stage(std::move(stage)),
       m_f0(f0),
       m_f1(f1),
-      m_total(std::max<std::size_t>(totalUnits, 1)) {
+      m_total(std::max<std::size_t>(totalUnits, 1)),
+      m_step(std::max<std::size_t>(m_total / 1024, 1)),
+      m_nextCall(m_step) {
     if (m_callback && !m_callback(m_f0, m_stage)) {
         m_cancelled.store(true);
     }
@@ -34,14 +36,18 @@ void StageProgress::advance(std::size_t units) {
     const auto nowNs = std::chrono::duration_cast<std::chrono::nanoseconds>(
                            std::chrono::steady_clock::now() - m_start)
                            .count();
-    if (nowNs - m_lastNs.load(std::memory_order_relaxed) < 20'000'000) {
+    if (done < m_nextCall.load(std::memory_order_relaxed) &&
+        nowNs - m_lastNs.load(std::memory_order_relaxed) < 5'000'000) {
         return;
     }
+    // A worker that finds the lock taken skips: the holder is asking the callback right now.
     std::unique_lock<std::mutex> lock(m_callMutex, std::try_to_lock);
     if (!lock.owns_lock()) {
         return;
     }
     m_lastNs.store(nowNs, std::memory_order_relaxed);
+    m_nextCall.store(std::max(done, m_done.load(std::memory_order_relaxed)) + m_step,
+                     std::memory_order_relaxed);
     // re-read under the lock and never report less than before: fractions stay monotone
     const std::size_t now = std::max(done, m_done.load(std::memory_order_relaxed));
     const double frac = std::min(1.0, static_cast<double>(now) / static_cast<double>(m_total));
@@ -199,8 +205,13 @@ std::vector<float> gaussianSmooth(const Volume& volume, const std::vector<float>
     const std::size_t rows = static_cast<std::size_t>(n.y) * static_cast<std::size_t>(n.z);
     detail::StageProgress pr(progress, "smoothing", f0, f1,
                              rows * static_cast<std::size_t>(std::max(passes, 1)));
-    std::vector<float> a(count);
+    // Both buffers before the first pass, so the fractions reported while they grow stay at f0.
+    std::vector<float> a;
+    detail::growZeroed(a, count, progress, f0, "smoothing");
     std::vector<float> b;
+    if (passes > 1) {
+        detail::growZeroed(b, count, progress, f0, "smoothing");
+    }
     bool first = true;
     for (int axis = 0; axis < 3; ++axis) {
         const std::vector<float>& w = kernels[axis];
@@ -217,9 +228,6 @@ std::vector<float> gaussianSmooth(const Volume& volume, const std::vector<float>
             }
             first = false;
         } else {
-            if (b.empty()) {
-                b.resize(count);
-            }
             runPass(a.data(), b.data(), n, axis, w, pr);
             a.swap(b);
         }

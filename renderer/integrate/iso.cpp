@@ -5,7 +5,7 @@
 // focal borders and the volume box); bisection needs only signs, so a skipped brick (range
 // excluding v, its side known from the range) brackets a crossing exactly as its first sample
 // would.
-// Precision (issue 7 item 5): f >= v is a discrete decision, so a float value within rounding of v
+// Precision (METHOD §4): f >= v is a discrete decision, so a float value within rounding of v
 // may take the other branch than the double path (a missed or extra crossing: a whole surface,
 // measured 144/255 on the liver). The float path therefore re-decides, in double and exactly as
 // the double path computes it (its position oIdx + t dIdx and its trilinear f), every sample whose
@@ -180,8 +180,7 @@ void walkIsoRuns(const RayKernel<T>& ray, double a, double b, const BrickGrid* b
             }
             double tEnd = kInfinity;
             for (;;) {
-                const int i = tNext[0] < tNext[1] ? (tNext[0] < tNext[2] ? 0 : 2)
-                                                  : (tNext[1] < tNext[2] ? 1 : 2);
+                const int i = firstPlaneAxis(tNext);
                 const double t = tNext[i];
                 if (!(t < cells.b)) {
                     break;

@@ -40,6 +40,9 @@ struct VoxelSampler {
     int nx = 1, ny = 1, nz = 1;
     std::ptrdiff_t sy = 1, sz = 1;
     T hx = 0, hy = 0, hz = 0;  // n - 1 per axis
+    // The chunk sampler's choice for this field (chunkRay, ChunkRay::simd): the renderer's own
+    // option, carried with the field every packed sampler reads; the bits are the same either way.
+    bool simd = true;
 
     static VoxelSampler make(const V* d, ivec3 n) {
         VoxelSampler s;
@@ -151,6 +154,12 @@ inline int isoBrickClass(const BrickInfo& b, T v) {
     return b.minValue > v && b.allFinite ? 2 : 0;
 }
 
+// The axis whose plane time comes first, ties to the higher axis (z before y before x): the one
+// order every brick DDA of the integrators steps in, so their walks cross the same bricks.
+inline int firstPlaneAxis(const double (&tNext)[3]) {
+    return tNext[0] < tNext[1] ? (tNext[0] < tNext[2] ? 0 : 2) : (tNext[1] < tNext[2] ? 1 : 2);
+}
+
 // Which brick a sample lies in and when the ray leaves a cube of bricks, in the ray's t (mm).
 // Brick of a sample: floor((x + 0.5) / B) clamped, as BrickGrid::brickOf with a reciprocal
 // multiply; exit planes B·c - 0.5. Run ends found this way are exact only to rounding, which is
@@ -214,8 +223,7 @@ struct BrickWalk {
             tNext[a] = planeTime(a, b[a], step[a]);
         }
         for (;;) {
-            const int a =
-                tNext[0] < tNext[1] ? (tNext[0] < tNext[2] ? 0 : 2) : (tNext[1] < tNext[2] ? 1 : 2);
+            const int a = firstPlaneAxis(tNext);
             const double t = tNext[a];
             if (!(t < tEnd)) {
                 return kInfinity;
@@ -364,7 +372,8 @@ inline ChunkRay chunkRay(const VoxelSampler<std::int16_t, float>& field,
                     ray.dIdxD.z,
                     ray.lattice.step(),
                     ray.lattice.jitter(),
-                    hardMask};
+                    hardMask,
+                    field.simd};
 }
 
 // Visits cells k0..k1 of a run in order, the interior ones in packed runs through sampleRun on the

@@ -4,7 +4,6 @@
 #include "renderer/sampling/chunk_sampler.h"
 
 #include <algorithm>
-#include <atomic>
 #include <bit>
 #include <cmath>
 #include <limits>
@@ -985,12 +984,15 @@ bool detectAvx512() {
 #endif
 
 const bool kSimdAvailable = detectAvx512();
-std::atomic<bool> g_simdEnabled{kSimdAvailable};
 
 }  // namespace
 
-// int32 lane indices and exact double(k0) + lane: beyond these the scalar twin is used.
+// The ray asks for the AVX-512 code and the CPU has it; int32 lane indices and exact double(k0) +
+// lane: beyond these the scalar twin is used.
 static bool chunkSimdFits(const ChunkRay& ray, std::int64_t k0, const ChunkClassify* classify) {
+    if (!ray.simd || !kSimdAvailable) {
+        return false;
+    }
     constexpr std::int64_t kMaxExactK = std::int64_t{1} << 52;
     const double voxels = static_cast<double>(ray.sz) * static_cast<double>(ray.nz);
     const bool gradientFits =
@@ -1002,7 +1004,7 @@ static bool chunkSimdFits(const ChunkRay& ray, std::int64_t k0, const ChunkClass
 void sampleChunk(const ChunkRay& ray, std::int64_t k0, int count, float valueLo, float valueHi,
                  const ChunkClassify* classify, ChunkSamples& out) {
 #ifdef FOCAL_HAVE_AVX512_PATH
-    if (chunkSimdFits(ray, k0, classify) && g_simdEnabled.load(std::memory_order_relaxed)) {
+    if (chunkSimdFits(ray, k0, classify)) {
         sampleAvx512(ray, k0, count, valueLo, valueHi, classify, out);
         return;
     }
@@ -1013,7 +1015,7 @@ void sampleChunk(const ChunkRay& ray, std::int64_t k0, int count, float valueLo,
 void sampleRun(const ChunkRay& ray, std::int64_t k0, int count, float valueLo, float valueHi,
                const ChunkClassify* classify, RunSamples& out, const RunEnds* ends) {
 #ifdef FOCAL_HAVE_AVX512_PATH
-    if (chunkSimdFits(ray, k0, classify) && g_simdEnabled.load(std::memory_order_relaxed)) {
+    if (chunkSimdFits(ray, k0, classify)) {
         sampleRunAvx512(ray, k0, count, valueLo, valueHi, classify, out, ends);
         return;
     }
@@ -1029,7 +1031,7 @@ bool shadingInLanes(const LightingSettings& light) {
 void samplePoints(const ChunkRay& ray, const float* px, const float* py, const float* pz, int count,
                   float* value) {
 #ifdef FOCAL_HAVE_AVX512_PATH
-    if (chunkSimdFits(ray, 0, nullptr) && g_simdEnabled.load(std::memory_order_relaxed)) {
+    if (chunkSimdFits(ray, 0, nullptr)) {
         samplePointsAvx512(ray, px, py, pz, count, value);
         return;
     }
@@ -1042,7 +1044,7 @@ void samplePoints(const ChunkRay& ray, const float* px, const float* py, const f
 
 void sampleAlong(const ChunkRay& ray, const double* t, int count, float* value) {
 #ifdef FOCAL_HAVE_AVX512_PATH
-    if (chunkSimdFits(ray, 0, nullptr) && g_simdEnabled.load(std::memory_order_relaxed)) {
+    if (chunkSimdFits(ray, 0, nullptr)) {
         sampleAlongAvx512(ray, t, count, value);
         return;
     }
@@ -1057,12 +1059,6 @@ void sampleAlong(const ChunkRay& ray, const double* t, int count, float* value) 
 
 bool chunkSimdAvailable() {
     return kSimdAvailable;
-}
-bool chunkSimdEnabled() {
-    return g_simdEnabled.load(std::memory_order_relaxed);
-}
-void setChunkSimdEnabled(bool enabled) {
-    g_simdEnabled.store(enabled && kSimdAvailable, std::memory_order_relaxed);
 }
 
 }  // namespace focal::kernel

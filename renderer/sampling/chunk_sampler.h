@@ -28,6 +28,9 @@ struct ChunkRay {
     // Optional hard boundary mask of the same grid: a cell whose nearest voxel (round half up,
     // clamped, as FeatureVolumes::maskNearest) is not a boundary voxel is never a candidate.
     const std::uint8_t* mask = nullptr;
+    // Whether the AVX-512 code may run (when the CPU has it): a per-ray choice, so that renderers
+    // of one process may differ (tests and the bench compare the two; the bits are the same).
+    bool simd = true;
 };
 
 // A ChunkRay's grid part for an x-fastest int16 volume of nx x ny x nz voxels (the ray's origin,
@@ -155,10 +158,7 @@ void samplePoints(const ChunkRay& ray, const float* px, const float* py, const f
 // bisection).
 void sampleAlong(const ChunkRay& ray, const double* t, int count, float* value);
 
-// Whether sampleChunk and sampleRun run the AVX-512 code; tests and the bench switch it off to
-// compare.
+// Whether this CPU has the AVX-512 code; the functions above run it where ChunkRay::simd asks.
 bool chunkSimdAvailable();
-bool chunkSimdEnabled();
-void setChunkSimdEnabled(bool enabled);  // no effect when not available
 
 }  // namespace focal::kernel

@@ -1,4 +1,4 @@
-// Slice views of a Volume for display (issue 6, paper §6; METHOD §0 frames).
+// Slice views of a Volume for display (paper §6; METHOD §0 frames).
 // The axis choice maximises |direction| over permutations so oblique and permuted grids still map.
 // Histogram bins are half-open except the last, which includes maxValue.
 #include "renderer/sampling/slice_sampler.h"

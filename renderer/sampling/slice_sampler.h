@@ -1,5 +1,5 @@
 // Slice views of a Volume for display: which index axes a view shows, the image <-> index mapping,
-// window/level to grey, the value histogram and its default window (issue 6, paper §6; METHOD §0).
+// window/level to grey, the value histogram and its default window (paper §6; METHOD §0).
 // Views are index-aligned planes chosen from the direction matrix; nearest voxel, no interpolation.
 #pragma once
 

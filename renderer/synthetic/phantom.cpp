@@ -1,4 +1,4 @@
-// Procedural abdominal CT phantom (issue 2 item 7): painter's model of smooth primitives + noise.
+// Procedural abdominal CT phantom: painter's model of smooth primitives + noise.
 // METHOD §0 (HU, geometry). Partial volume: coverage = clamp(0.5 - d/w, 0, 1), w = sum |n_i| v_i.
 // Noise: Irwin-Hall of 8 16-bit uniforms hashed from (voxel index, seed): integer-exact,
 // order-free.

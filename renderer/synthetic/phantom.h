@@ -1,4 +1,4 @@
-// The built-in procedural abdominal CT phantom and its ground-truth labels (issue 2 item 7), HU.
+// The built-in procedural abdominal CT phantom and its ground-truth labels, HU.
 // METHOD §0 geometry; default 256 x 256 x 60 at 0.7 x 0.7 x 2.5 mm (the paper's liver data).
 // Same options, same bytes for any thread count (voxels: + * sqrt only; anatomy: sin/cos of libm).
 #pragma once
@@ -21,7 +21,7 @@ enum class PhantomLabel : std::int16_t {
     Muscle = 7,  // abdominal wall, paraspinal and psoas muscles, intervertebral discs
 };
 // Every material boundary of the noise-free phantom is a label boundary, except cortical /
-// cancellous bone inside Bone: the feature tests (issue 3) compare the boundary mask with labels.
+// cancellous bone inside Bone: the feature tests (METHOD §8) compare the boundary mask with labels.
 // Body (1) is the other soft tissue: kidneys, spleen, bowel, spinal canal.
 
 struct PhantomOptions {

@@ -1,4 +1,4 @@
-// AppState transitions and background loading (issue 6 items 3-4, 8): the window default from
+// AppState transitions and background loading (docs/GUI.md): the window default from
 // the header or the histogram (W/L 0/0 as in the liver series), the cursor moving the slices, a
 // failed or cancelled load (volume or label volume) keeping the current state, the UI scale.
 #include "app/core/app_state.h"

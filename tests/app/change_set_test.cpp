@@ -1,4 +1,4 @@
-// ChangeSet (issue 5 item 6): every kind of setting change is classified as nothing / focal-only
+// ChangeSet (METHOD §7): every kind of setting change is classified as nothing / focal-only
 // (with the old and new drawn shape) / everything; RenderService answers a focal-only change with
 // one incremental full-quality frame equal to a full render, and keeps coarse levels otherwise.
 #include "app/core/change_set.h"
@@ -189,7 +189,7 @@ std::optional<RenderedFrame> waitFull(RenderService& svc, std::uint64_t serial,
 std::vector<std::uint8_t> directRender(const RenderRequest& r, FrameStats* stats) {
     const FeatureRequest need = requiredFeatures(r.scene.settings);
     FeatureVolumesPtr features;
-    if (need.gradient || need.mask || need.contour) {
+    if (need.gradient || need.mask) {
         features = FeatureVolumes::build(r.volume, r.scene.features, need);
     }
     const BrickGrid bricks =

@@ -1,6 +1,6 @@
 // `focal compare` end to end on a small phantom: every output file is written, identical presets
 // give zero error (PSNR null), a coarser step gives a positive error, and the side-by-side image
-// is three images wide. Issue 5 item 8; METHOD §4 metrics.
+// is three images wide. METHOD §4 metrics.
 #include <gtest/gtest.h>
 
 #include <cmath>

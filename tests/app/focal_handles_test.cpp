@@ -1,4 +1,4 @@
-// Focal region handles in the 3D view (issue 6 item 2): handle positions for every shape, and a
+// Focal region handles in the 3D view (docs/GUI.md): handle positions for every shape, and a
 // drag along a handle's screen direction growing that extent by the dragged length in mm.
 // Camera through focal::project (METHOD §0-§1), 400 x 300 view of the phantom.
 #include <gtest/gtest.h>

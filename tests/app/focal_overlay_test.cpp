@@ -1,4 +1,4 @@
-// Focal region in the views (issue 6 tests): the slice outline agrees with contains() (inside at
+// Focal region in the views (docs/GUI.md): the slice outline agrees with contains() (inside at
 // the outline, outside just beyond it, at 8 points around the shape), moving the shape on screen
 // by (dx, dy) px moves its projection by exactly that, and placing it at the cursor centres it.
 #include <gtest/gtest.h>

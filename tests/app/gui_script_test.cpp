@@ -1,4 +1,4 @@
-// Scripted run of the real workbench window under xvfb-run (issue 6 tests, label gui): runs
+// Scripted run of the real workbench window under xvfb-run (docs/GUI.md, label gui): runs
 // `focal --script`, then checks pixels of its screenshots: the cross cursor where the click put it,
 // the window/level preset changing the grey levels, focal drags, high-DPI scale 2 (FOCAL_UI_SCALE).
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// Real workbench window under xvfb-run (label gui, issue 6): exported view + session sidecar equal
+// Real workbench window under xvfb-run (label gui): exported view + session sidecar equal
 // `focal render` bit for bit, label objects and a loaded session's label file included (another
 // volume's sidecar warns); A/B metrics equal `focal compare`; turntable; --ui-scale; xdotool input.
 #include <gtest/gtest.h>
@@ -312,7 +312,7 @@ TEST(GuiSession, LoadingASessionLoadsTheLabelFileItRecords) {
     ASSERT_TRUE(sidecar.preset.session && sidecar.preset.session->labels);
     const focal::io::SessionLabels& record = *sidecar.preset.session->labels;
     EXPECT_EQ(record.source, focal::io::SessionLabels::Source::File);
-    EXPECT_EQ(record.path, "");  // sidecars record no paths (issue 6 item 8): the hash only
+    EXPECT_EQ(record.path, "");  // sidecars record no paths: the hash only
     EXPECT_EQ(record.contentHash, hash);
     std::size_t warnings = 0;  // one: the second session's hash (below)
     for (auto at = log.find("warning"); at != std::string::npos; at = log.find("warning", at + 1)) {

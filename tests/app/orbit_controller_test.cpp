@@ -1,4 +1,4 @@
-// Camera controller math (issue 6 tests): orbit keeps distance and target, standard views look
+// Camera controller math (docs/GUI.md): orbit keeps distance and target, standard views look
 // from the named patient side, pan keeps the grabbed point under the mouse (checked through
 // renderer/core/camera.h's project), zoom is geometric, pitch never reaches the pole.
 #include "app/core/orbit_controller.h"
@@ -99,7 +99,7 @@ TEST(OrbitController, CursorProjectionMatchesTheCameraWithinAPixel) {
 }
 
 // The workbench's "frame focal region": frameFocalShape, then back to an orbit pose, keeps the
-// shape's screen bound at 80 +- 5 % of the view (issue 5 item 5) and the view direction.
+// shape's screen bound at 80 +- 5 % of the view and the view direction.
 TEST(OrbitController, FramingTheFocalRegionSurvivesTheOrbitPose) {
     for (const bool ortho : {false, true}) {
         OrbitPose pose;

@@ -1,4 +1,4 @@
-// Reading the workbench's screenshots in the GUI tests (issue 6): PNG pixels, rectangles of the
+// Reading the workbench's screenshots in the GUI tests (docs/GUI.md): PNG pixels, rectangles of the
 // layout sidecar, and which pixels of the 3D view are lit (the focal footprint checks).
 // Header-only; the layout readers stay with their tests (each reads the lines it needs).
 #pragma once

@@ -1,4 +1,4 @@
-// Sessions (issue 6 item 7): the workbench's RenderService image equals `focal render`'s and
+// Sessions (docs/GUI.md): the workbench's RenderService image equals `focal render`'s and
 // `focal compare`'s bit for bit, label objects included (session.label_volume); no volume path;
 // other volume / label file: warnings, missing: error; loading a session loads its labels.
 #include "app/core/session.h"
@@ -12,8 +12,8 @@
 
 #include "app/cli/cli_common.h"
 #include "app/cli/commands.h"
-#include "app/cli/preset_scene.h"
 #include "app/core/load_task.h"
+#include "app/core/preset_scene.h"
 #include "app/core/render_service.h"
 #include "app/core/tf_edit.h"
 #include "io/image_io.h"
@@ -55,7 +55,7 @@ std::vector<std::uint8_t> renderLikeFocalRender(const std::string& json, const V
     const io::PresetLoad loaded = io::parsePreset(json, "sidecar.json");
     EXPECT_TRUE(loaded.warnings.empty()) << loaded.warnings.front();
     const io::Preset& p = loaded.preset;
-    const cli::PresetScene scene(p, volume, nullptr, p.image.width, p.image.height);
+    const app::PresetScene scene(p, volume, nullptr, p.image.width, p.image.height);
     CpuRenderer renderer;
     Image image(p.image.width, p.image.height);
     FrameStats stats;
@@ -108,7 +108,7 @@ TEST(Session, SidecarReproducesTheWorkbenchImageBitForBit) {
     const std::string json((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     expectSameBytes(renderLikeFocalRender(json, state.data.volume), gui.rgba);
 
-    // The facts: program, hash; no path or name (issue 6 item 8).
+    // The facts: program, hash; no path or name.
     EXPECT_NE(json.find(programVersion()), std::string::npos);
     EXPECT_NE(json.find(io::hashToHex(state.data.volume->contentHash())), std::string::npos);
     EXPECT_EQ(json.find("DOE"), std::string::npos);
@@ -345,7 +345,7 @@ TEST(SessionLabels, ALabelFileIsRecordedByItsHashOnlyAndGivenWithLabels) {
     EXPECT_GT(greenPixels(gui.rgba), std::size_t(w * h / 50));
 
     // The record: source file and its content hash, no path (a path can carry patient
-    // identifiers, issue 6 item 8); the sidecar's text holds no trace of the file's name.
+    // identifiers); the sidecar's text holds no trace of the file's name.
     const io::SessionLabels record = sessionLabels(state);
     EXPECT_EQ(record.source, io::SessionLabels::Source::File);
     EXPECT_EQ(record.path, "");

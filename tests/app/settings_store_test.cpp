@@ -1,4 +1,4 @@
-// Settings remembered between runs (issue 6 item 8): the XDG path rule, a round trip through the
+// Settings remembered between runs (docs/GUI.md): the XDG path rule, a round trip through the
 // file, and a corrupt or half-bad file giving warnings and defaults, never an exception.
 // Files only under a TempDir; environment variables restored per scope.
 #include "app/core/settings_store.h"

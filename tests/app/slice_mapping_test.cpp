@@ -1,4 +1,4 @@
-// Slice navigator mapping (issue 6 tests): a click on the screen pixel that shows voxel (i,j,k)
+// Slice navigator mapping (paper §6): a click on the screen pixel that shows voxel (i,j,k)
 // gives worldFromIndex(i,j,k) within 0.5 voxel in every view, on the phantom geometry and with
 // direction diag(-1,-1,1); orientation labels (radiological) for identity, flipped and permuted.
 #include <gtest/gtest.h>

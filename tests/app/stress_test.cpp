@@ -6,6 +6,8 @@
 #include <tbb/global_control.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
 #include <string>
 
 #include "app/cli/stress_scenes.h"
@@ -140,13 +142,24 @@ TEST(StressSearch, FirstRandomScenesPass) {
     }
 }
 
-// Found by `focal stress --seed 1 --count 2000`: a focal cylinder containing the volume and the
-// eye, a 1x1 orthographic image, boundary context: the centre ray is empty with skipping on and
-// coloured with skipping off (METHOD §7 promises the same bits). Fails until the renderer is fixed.
+// Found by `focal stress --seed 1 --count 2000` (scene random/1/1707): a focal cylinder containing
+// the volume and the eye, a 1x1 orthographic image, boundary context: the centre ray was empty
+// with skipping on and coloured with skipping off (METHOD §7 promises the same bits). Replayed from
+// its frozen reproducer (tests/stress/random-1-1707, written by writeReproducer), so a change of
+// the scene generator cannot swap the scene; FOCAL_UPDATE_REPRODUCERS=1 rewrites it.
 TEST(StressRegression, Random1707SkippingOnAndOffAgree) {
     tbb::global_control gc(tbb::global_control::max_allowed_parallelism, 8);
     StressChecker checker(8);
-    const StressScene sc = makeRandomScene(1, 1707, 32);
+    const std::filesystem::path dir =
+        std::filesystem::path(FOCAL_SOURCE_DIR) / "tests" / "stress" / "random-1-1707";
+    const char* update = std::getenv("FOCAL_UPDATE_REPRODUCERS");
+    if (update != nullptr && std::string(update) == "1") {
+        const StressScene generated = makeRandomScene(1, 1707, 32);
+        writeReproducer(generated, checker.check(generated), dir);
+        GTEST_SKIP() << "reproducer rewritten: " << dir;
+    }
+    ASSERT_TRUE(std::filesystem::exists(dir / "case.txt")) << dir << " missing";
+    const StressScene sc = loadReproducer(dir);
     const StressCheck c = checker.check(sc);
     EXPECT_TRUE(c.ok()) << sc.name << ": " << (c.failures.empty() ? "" : c.failures.front());
 }

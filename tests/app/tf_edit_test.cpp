@@ -1,4 +1,4 @@
-// TF editor math (issue 6 items 4-5): plot mapping both ways (linear and log opacity), hit test,
+// TF editor math (docs/GUI.md): plot mapping both ways (linear and log opacity), hit test,
 // add/remove/move keep the TF sorted and valid, the window/level-style shift+scale, log bars,
 // label objects (labels present, make/add/remove, undo) and their pixels through RenderService.
 #include "app/core/tf_edit.h"

@@ -1,4 +1,4 @@
-// Undo/redo of parameter edits, script parsing and `set` keys (issue 6 items 8 and tests).
+// Undo/redo of parameter edits, script parsing and `set` keys (docs/GUI.md).
 // One settled drag is one undo step; redo is dropped by a new edit; errors name file and line.
 // METHOD: none.
 #include <gtest/gtest.h>

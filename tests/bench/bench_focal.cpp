@@ -1,4 +1,4 @@
-// Focal benchmark (issue 5 Performance, METHOD §7), liver CT 512^2 (else the phantom, loudly):
+// Focal benchmark (METHOD §7), liver CT 512^2 (else the phantom, loudly):
 // context-off spheres of 40/100/250 px; 50 scripted 5-px incremental moves of a 100-px sphere
 // (also split by where the rays are) and a full frame, boundary context at its default (auto)
 // step. Anchor camera, LUTs baked once.

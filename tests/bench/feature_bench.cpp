@@ -1,4 +1,4 @@
-// Feature extraction benchmark: |g|, quantised gradient + NMS mask, contour and bricks, per stage,
+// Feature extraction benchmark: |g|, quantised gradient + NMS mask and bricks, per stage,
 // for the phantom (256x256x60) and the liver CT (512x512x119), 1 and 2 threads, and cancel latency.
 // METHOD §2, §7. Stage times come from FeatureVolumes::BuildTimings; peak RSS is the process VmHWM.
 #include <benchmark/benchmark.h>
@@ -79,7 +79,7 @@ void runFeatures(benchmark::State& state, const VolumePtr& volume, const Feature
     for (auto _ : state) {
         const double c0 = processCpuMs();
         FeatureVolumes::BuildTimings t;
-        const auto f = FeatureVolumes::build(volume, s, FeatureRequest{true, true, false}, {}, &t);
+        const auto f = FeatureVolumes::build(volume, s, FeatureRequest{true, true}, {}, &t);
         const auto t0 = std::chrono::steady_clock::now();
         const BrickGrid g = BrickGrid::build(*volume, f.get());
         bricksMs += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
@@ -152,7 +152,7 @@ void BM_CancelLatencyLiver(benchmark::State& state) {
         });
         FeatureSettings s = smoothedSettings();
         try {
-            FeatureVolumes::build(v, s, FeatureRequest{true, true, true}, cb);
+            FeatureVolumes::build(v, s, FeatureRequest{true, true}, cb);
         } catch (const Cancelled&) {
         }
         const auto end = std::chrono::steady_clock::now().time_since_epoch().count();

@@ -1,4 +1,4 @@
-// Benchmarks: building the abdominal phantom (256x256x60, 1 and 2 threads; issue 2 item 7) and
+// Benchmarks: building the abdominal phantom (256x256x60, 1 and 2 threads) and
 // one focal-shape ray intersection per shape kind (METHOD §6), the per-ray cost the caster pays.
 // Rays: 2^16 seeded perspective rays at a 60x40x50 mm rotated shape, about a third of them hit.
 #include <benchmark/benchmark.h>

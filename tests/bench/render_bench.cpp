@@ -1,4 +1,4 @@
-// Render benchmark (issue 4 Performance): 512x512 frames of the phantom and the liver CT, each
+// Render benchmark (docs/RENDERING.md): 512x512 frames of the phantom and the liver CT, each
 // context mode from presets/ (plus the anchor frame), three views; counters: samples/s, % cells
 // skipped, RMSE / max error vs the reference mode on a central 64x64 crop (METHOD §4 metrics).
 #include <benchmark/benchmark.h>

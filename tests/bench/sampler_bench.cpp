@@ -130,7 +130,7 @@ void bmSampleRun(benchmark::State& state) {
     }
     state.counters["candidates_per_call"] = benchmark::Counter(
         static_cast<double>(candidates) / static_cast<double>(state.iterations()));
-    state.counters["simd"] = chunkSimdEnabled() ? 1.0 : 0.0;
+    state.counters["simd"] = chunkSimdAvailable() && r.simd ? 1.0 : 0.0;
 }
 BENCHMARK(bmSampleRun)
     ->Name("sampler/run_cells_boundary")

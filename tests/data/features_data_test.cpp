@@ -19,7 +19,6 @@ namespace {
 void expectFinite(const FeatureVolumes& f, std::size_t count) {
     for (std::size_t n = 0; n < count; ++n) {
         ASSERT_TRUE(std::isfinite(f.magnitudeData()[n])) << n;
-        ASSERT_TRUE(std::isfinite(f.contourData()[n])) << n;
     }
 }
 
@@ -30,7 +29,7 @@ TEST(RealDataFeatures, LiverSmoothedPercentileMaskIsThinAndBricksSkip) {
     s.sigmaMm = 1.0;
     s.tauMode = TauMode::Percentile;
     s.tau = 90.0;
-    const auto f = FeatureVolumes::build(v, s, FeatureRequest{false, true, true});
+    const auto f = FeatureVolumes::build(v, s, FeatureRequest{false, true});
     expectFinite(*f, v->voxelCount());
     // NMS keeps at most the 10 % above tau, thinned to about one voxel per edge
     EXPECT_GT(f->boundaryFraction(), 0.005);
@@ -52,7 +51,7 @@ TEST(RealDataFeatures, EngineFlippedFrameIsDeterministicAcrossThreadCounts) {
     s.tau = 85.0;
     s.hysteresis = true;
     s.tauLow = 70.0;
-    const FeatureRequest all{true, true, true};
+    const FeatureRequest all{true, true};
     FeatureVolumesPtr one, two;
     {
         tbb::global_control c(tbb::global_control::max_allowed_parallelism, 1);

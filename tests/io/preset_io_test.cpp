@@ -381,7 +381,7 @@ TEST(PresetIo, PositionsAreRelativeToTheVolumeCentre) {
 }
 
 // The shipped presets (presets/ beside the source tree) load without warnings; presets/tf/ holds
-// transfer function files. The anchor frame matches issue 4 item 8.
+// transfer function files. anchor-vtk.json is the VTK-parity anchor frame.
 TEST(PresetIo, ShippedPresetsLoadCleanly) {
     const std::filesystem::path root =
         std::filesystem::path(__FILE__).parent_path().parent_path().parent_path() / "presets";
@@ -418,7 +418,7 @@ TEST(PresetIo, ShippedPresetsLoadCleanly) {
     expectTfEq(a.contextTf, tfPresetAnchorVtk());
 }
 
-// ---- Sessions (issue 6 item 7): features, world positions, exact rotation, session facts ----
+// ---- Sessions: features, world positions, exact rotation, session facts ----
 
 TEST(PresetIo, FeaturesPositionsAndSessionRoundTrip) {
     Preset p = everyFieldChanged();
@@ -514,7 +514,7 @@ TEST(PresetIo, SessionLabelVolumeFieldsAreRefusedNamingTheField) {
               "content_hash or path)");
     EXPECT_EQ(errorOf(with(R"({"source": "file", "path": ""})")),
               "session.label_volume.path: expected a non-empty string");
-    // What the workbench writes: the hash alone (sessions record no paths, issue 6 item 8).
+    // What the workbench writes: the hash alone (sessions record no paths).
     EXPECT_EQ(errorOf(with(R"({"source": "file", "content_hash": "00000000000000ab"})")), "");
     EXPECT_EQ(errorOf(with(R"({"source": "file", "path": 7})")),
               "session.label_volume.path: expected a string, got 7");

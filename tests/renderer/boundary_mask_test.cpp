@@ -18,7 +18,7 @@ namespace focal {
 namespace {
 
 FeatureVolumesPtr maskOf(const VolumePtr& v, FeatureSettings s = {}) {
-    return FeatureVolumes::build(v, s, FeatureRequest{false, true, false});
+    return FeatureVolumes::build(v, s, FeatureRequest{false, true});
 }
 
 TEST(BoundaryMask, RampGivesAnEmptyMask) {
@@ -299,10 +299,9 @@ TEST(BoundaryMask, HostileVolumesGiveFiniteFeaturesAndNoFlatBoundary) {
         s.sigmaMm = 1.0;
         for (const double sigma : {0.0, 1.0}) {
             s.sigmaMm = sigma;
-            const auto f = FeatureVolumes::build(v, s, FeatureRequest{true, true, true});
+            const auto f = FeatureVolumes::build(v, s, FeatureRequest{true, true});
             for (std::size_t n = 0; n < v->voxelCount(); ++n) {
                 ASSERT_TRUE(std::isfinite(f->magnitudeData()[n]));
-                ASSERT_TRUE(std::isfinite(f->contourData()[n]));
                 const vec3 gv = f->gradientAtLinear(n);
                 ASSERT_TRUE(std::isfinite(gv.x) && std::isfinite(gv.y) && std::isfinite(gv.z));
             }
@@ -378,9 +377,9 @@ TEST(BoundaryMask, PhantomNoiseFreeMatchesItsLabels) {
     EXPECT_GE(precision, 0.80);
 }
 
-// Issue 3 asks for tau at the 90th percentile; measured on this phantom that tau (63 HU/mm at the
-// full 256x256x60) is above the liver/body, liver/vessel and liver/tumour edges and recall is 0.50
-// (docs/FEATURES.md). The 80th percentile reaches the issue's 85 % / 60 %, so that is what is held.
+// At the 90th percentile, tau on this phantom (63 HU/mm at the full 256x256x60) is above the
+// liver/body, liver/vessel and liver/tumour edges and recall is only 0.50 (docs/FEATURES.md).
+// The 80th percentile reaches recall 85 % and precision 60 %, so that is what is held.
 TEST(BoundaryMask, PhantomWithNoiseSmoothedAndPercentile80MatchesItsLabels) {
     synthetic::PhantomOptions po;
     po.dims = ivec3(128, 128, 60);  // half the default in-plane resolution, its 2.5 mm slices

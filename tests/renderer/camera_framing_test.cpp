@@ -1,4 +1,4 @@
-// Framing the focal shape (issue 5 item 5): frameFocalShape puts the shape's screen bound at
+// Framing the focal shape: frameFocalShape puts the shape's screen bound at
 // 80 +- 5 % of the image for every shape, random poses and both projections, keeping the view.
 // METHOD §6. The sphere's footprint is also measured independently, by intersecting every pixel.
 #include <gtest/gtest.h>

@@ -168,7 +168,7 @@ TEST(Camera, DollyZoomAndPan) {
     }
 }
 
-TEST(Camera, AnchorCameraMatchesIssue4Item8) {
+TEST(Camera, AnchorCameraMatchesTheVtkParityFrame) {
     const dvec3 centre(3.0, -7.0, 11.0);
     const double r = 250.0;
     const Camera c = anchorCamera(centre, r);

@@ -36,7 +36,7 @@ Scene phantomScene(ivec3 dims) {
     po.spacingMm = dvec3(179.2 / dims.x, 179.2 / dims.y, 150.0 / dims.z);
     Scene s;
     s.volume = synthetic::makeAbdominalPhantom(po).ct;
-    s.features = FeatureVolumes::build(s.volume, {}, FeatureRequest{true, true, false});
+    s.features = FeatureVolumes::build(s.volume, {}, FeatureRequest{true, true});
     return s;
 }
 
@@ -56,15 +56,18 @@ ChunkRay randomRay(const Volume& v, std::mt19937& rng) {
     return r;
 }
 
+// The ray with the AVX-512 code allowed (where the CPU has it) or not.
+ChunkRay withSimd(ChunkRay ray, bool simd) {
+    ray.simd = simd;
+    return ray;
+}
+
 // Runs sampleChunk with SIMD on and off and requires identical bits in every output it defines.
 void expectSameBits(const ChunkRay& ray, std::int64_t k0, int count, float lo, float hi,
                     const ChunkClassify* classify) {
     ChunkSamples a, b;
-    kernel::setChunkSimdEnabled(true);
-    kernel::sampleChunk(ray, k0, count, lo, hi, classify, a);
-    kernel::setChunkSimdEnabled(false);
-    kernel::sampleChunk(ray, k0, count, lo, hi, classify, b);
-    kernel::setChunkSimdEnabled(true);
+    kernel::sampleChunk(withSimd(ray, true), k0, count, lo, hi, classify, a);
+    kernel::sampleChunk(withSimd(ray, false), k0, count, lo, hi, classify, b);
     ASSERT_EQ(a.candidates, b.candidates);
     ASSERT_EQ(a.exact, b.exact);
     for (int i = 0; i < count; ++i) {
@@ -100,9 +103,8 @@ TEST(ChunkSampler, ScalarTwinEqualsTheKernelSamplerBitForBit) {
     const auto field = kernel::VoxelSampler<std::int16_t, float>::make(
         s.volume->int16Voxels().data(), s.volume->dims());
     std::mt19937 rng(7);
-    kernel::setChunkSimdEnabled(false);
     for (int trial = 0; trial < 300; ++trial) {
-        const ChunkRay ray = randomRay(*s.volume, rng);
+        const ChunkRay ray = withSimd(randomRay(*s.volume, rng), false);
         const std::int64_t k0 = std::uniform_int_distribution<std::int64_t>(-50, 400)(rng);
         ChunkSamples out;
         kernel::sampleChunk(ray, k0, kChunkCells, -1e30f, 1e30f, nullptr, out);
@@ -118,7 +120,6 @@ TEST(ChunkSampler, ScalarTwinEqualsTheKernelSamplerBitForBit) {
             ASSERT_EQ(((out.candidates >> i) & 1u) != 0, true);
         }
     }
-    kernel::setChunkSimdEnabled(true);
 }
 
 // The gradient of the scene's features and the boundary silhouette (kn 0.3, ks 1, the given
@@ -188,16 +189,15 @@ void expectRunEqualsChunks(const ChunkRay& ray, std::int64_t k0, int count, floa
                            const ChunkClassify* classify, bool simd) {
     using kernel::RunSamples;
     RunSamples run;
-    kernel::setChunkSimdEnabled(simd);
-    kernel::sampleRun(ray, k0, count, lo, hi, classify, run);
-    kernel::setChunkSimdEnabled(false);
+    kernel::sampleRun(withSimd(ray, simd), k0, count, lo, hi, classify, run);
+    const ChunkRay scalar = withSimd(ray, false);
     int slot = 0;
     auto same = [](float a, float b) {
         return std::bit_cast<std::uint32_t>(a) == std::bit_cast<std::uint32_t>(b);
     };
     for (int c0 = 0; c0 < count; c0 += kChunkCells) {
         ChunkSamples chunk;
-        kernel::sampleChunk(ray, k0 + c0, std::min(kChunkCells, count - c0), lo, hi, classify,
+        kernel::sampleChunk(scalar, k0 + c0, std::min(kChunkCells, count - c0), lo, hi, classify,
                             chunk);
         for (std::uint32_t m = chunk.candidates; m != 0; m &= m - 1, ++slot) {
             const int i = std::countr_zero(m);
@@ -225,7 +225,6 @@ void expectRunEqualsChunks(const ChunkRay& ray, std::int64_t k0, int count, floa
         }
     }
     ASSERT_EQ(slot, run.count);
-    kernel::setChunkSimdEnabled(true);
 }
 
 // A random ray and classification for the packed-run tests: the hard mask on odd trials, the
@@ -325,12 +324,12 @@ TEST(ChunkSampler, RunEndCellsAreSampledWithTheRun) {
         ends.first = {mid(k0 - 1), c.cellOverHRef};
         ends.last = {mid(k0 + count), c.cellOverHRef};
         for (const bool simd : {true, false}) {
-            kernel::setChunkSimdEnabled(simd);
+            const ChunkRay r = withSimd(ray, simd);
             kernel::RunSamples run;
-            kernel::sampleRun(ray, k0, count, -500.0f, 3100.0f, classify, run, &ends);
+            kernel::sampleRun(r, k0, count, -500.0f, 3100.0f, classify, run, &ends);
             kernel::RunSamples longer;
             const int before = ends.before ? 1 : 0;
-            kernel::sampleRun(ray, k0 - before, count + before + (ends.after ? 1 : 0), -500.0f,
+            kernel::sampleRun(r, k0 - before, count + before + (ends.after ? 1 : 0), -500.0f,
                               3100.0f, classify, longer);
             ASSERT_EQ(run.count, longer.count);
             for (int i = 0; i < run.count; ++i) {
@@ -348,11 +347,9 @@ TEST(ChunkSampler, RunEndCellsAreSampledWithTheRun) {
                       static_cast<float>(u(rng)) * c.cellOverHRef};
         kernel::RunSamples runs[2];
         for (const bool simd : {true, false}) {
-            kernel::setChunkSimdEnabled(simd);
-            kernel::sampleRun(ray, k0, count, -500.0f, 3100.0f, classify, runs[simd ? 0 : 1],
-                              &moved);
+            kernel::sampleRun(withSimd(ray, simd), k0, count, -500.0f, 3100.0f, classify,
+                              runs[simd ? 0 : 1], &moved);
         }
-        kernel::setChunkSimdEnabled(true);
         ASSERT_EQ(runs[0].count, runs[1].count);
         for (int i = 0; i < runs[0].count; ++i) {
             ASSERT_EQ(runs[0].cell[i], runs[1].cell[i]);

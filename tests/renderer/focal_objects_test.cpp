@@ -1,4 +1,4 @@
-// Focal objects (issue 5 item 3, METHOD §3, §6): the phantom with focal dvr, vessel red, tumour
+// Focal objects (METHOD §3, §6): the phantom with focal dvr, vessel red, tumour
 // green, bone disabled. Truth is an independent label walk (nearest voxel, 0.1 mm steps) along each
 // pixel's ray over the focal interval; hue within 15 deg, "bone-coloured" = within 30 deg of blue.
 #include <gtest/gtest.h>

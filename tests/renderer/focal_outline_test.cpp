@@ -1,4 +1,4 @@
-// Focal outline (issue 5 item 4): the drawn pixels are exactly the inner rim of the footprint found
+// Focal outline (docs/FOCAL.md): the drawn pixels are exactly the inner rim of the footprint found
 // by an independent per-pixel brute-force ray-vs-shape test (disc of max(1, w) px, 4-neighbours
 // at w = 1, pixels past the image edge included), width 0 draws nothing, 1 vs 8 threads identical.
 #include <gtest/gtest.h>

@@ -1,6 +1,7 @@
-// Golden images (128x128 RGB PFM in tests/golden/) of each context mode on the phantom, framed on
+// Golden images (128x128 RGBA PFM in tests/golden/) of each context mode on the phantom, framed on
 // the liver, with the presets' settings; each render also checks a property of its mode. Regenerate
-// only with FOCAL_UPDATE_GOLDEN=1 (then look at them). Tolerance: RMSE <= 2e-3, max <= 0.1 (RGB).
+// only with FOCAL_UPDATE_GOLDEN=1 (then look at them). Compared RGBA, bit for bit
+// (golden_compare.h).
 #include <gtest/gtest.h>
 
 #include <cstdlib>

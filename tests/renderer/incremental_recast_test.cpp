@@ -1,4 +1,4 @@
-// Recast only what changed (issue 5 item 6, METHOD §7): scripted shape / focal TF / mode / outline
+// Recast only what changed (METHOD §7): scripted shape / focal TF / mode / outline
 // edits, recastFocal() equals a full render bit for bit (colour, depth) in every context mode and
 // off, casting <= |old u new footprint| + perimeter rays; a masked render touches nothing else.
 #include <gtest/gtest.h>

@@ -1,6 +1,6 @@
-// The paper-figure presets (issue 5 item 7) on the phantom: each gets a golden image (128x128 RGB
+// The paper-figure presets on the phantom: each gets a golden image (128x128 RGBA
 // PFM in tests/golden/, rewritten only with FOCAL_UPDATE_GOLDEN=1) and a property of its figure.
-// METHOD §5-§6. Tolerance as tests/renderer/golden_test.cpp: RMSE <= 2e-3, max <= 0.1 (RGB).
+// METHOD §5-§6. Compared as tests/renderer/golden_test.cpp: RGBA, bit for bit.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "app/cli/preset_scene.h"
+#include "app/core/preset_scene.h"
 #include "io/image_io.h"
 #include "io/preset_io.h"
 #include "renderer/cpu/cpu_renderer.h"
@@ -44,7 +44,7 @@ Figure renderFigure(const std::string& name, const std::vector<std::string>& ove
         io::loadPreset(std::string(FOCAL_SOURCE_DIR) + "/presets/" + name + ".json", overrides);
     EXPECT_TRUE(load.warnings.empty()) << name << ": " << load.warnings.size() << " warning(s)";
     f.preset = load.preset;
-    const cli::PresetScene scene(f.preset, phantom().ct, phantom().labels.get(), kSize, kSize);
+    const app::PresetScene scene(f.preset, phantom().ct, phantom().labels.get(), kSize, kSize);
     f.camera = *scene.inputs().camera;
     if (scene.inputs().focalShape != nullptr) {
         f.shape = *scene.inputs().focalShape;

@@ -1,5 +1,5 @@
 // The built-in abdominal phantom: deterministic bytes (seed, thread count), per-label value
-// statistics, label fractions and noise sigma in the intended ranges, any dims (issue 2 item 7).
+// statistics, label fractions and noise sigma in the intended ranges, any dims.
 // Sizes stay small (<= 128 x 128 x 30) so the suite is fast under ASan; ranges come from PhantomHu.
 #include "renderer/synthetic/phantom.h"
 

@@ -1,4 +1,4 @@
-// Float against double (issue 7 item 5, METHOD §4): the interactive float path and the double path
+// Float against double (METHOD §4): the interactive float path and the double path
 // (CpuRenderer::traceRay with doublePrecision: the exact TF, no skipping) at the same h with jitter
 // off must agree to max |error| <= 0.5/255 per channel on every context mode and every paper-figure
 // preset. Discrete decisions are made alike on both paths (docs/RENDERING.md "Float against
@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-#include "app/cli/preset_scene.h"
+#include "app/core/preset_scene.h"
 #include "io/preset_io.h"
 #include "renderer/cpu/cpu_renderer.h"
 #include "renderer/eval/image_metrics.h"
@@ -99,7 +99,7 @@ Comparison presetFloatVsDouble(const std::string& name, const VolumePtr& volume,
                                const Volume* labels, int size) {
     const io::PresetLoad load =
         io::loadPreset(std::string(FOCAL_SOURCE_DIR) + "/presets/" + name + ".json");
-    const cli::PresetScene scene(load.preset, volume, labels, size, size);
+    const app::PresetScene scene(load.preset, volume, labels, size, size);
     const Comparison c = floatVsDouble(scene.inputs(), load.preset.settings, size, size);
     std::printf("%s\n", describe(name, c).c_str());
     return c;

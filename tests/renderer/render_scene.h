@@ -49,10 +49,11 @@ struct Scene {
         in.labels = labels.get();
         return in;
     }
-    Image render(const RenderSettings& s, int w, int h, FrameStats* statsOut = nullptr) const {
+    Image render(const RenderSettings& s, int w, int h, FrameStats* statsOut = nullptr,
+                 const CpuRendererOptions& options = {}) const {
         Image img(w, h);
         FrameStats st;
-        CpuRenderer r;
+        CpuRenderer r(options);
         r.render(inputs(), s, img, st);
         if (statsOut != nullptr) {
             *statsOut = st;

@@ -47,13 +47,11 @@ TEST(Skipping, SimdChunksEqualTheScalarPathBitForBit) {
             RenderInputs in = sc.inputs();
             in.focalShape = &sphere;
             CpuRenderer r;
+            CpuRenderer scalarRenderer(CpuRendererOptions{.simd = false});
             Image simd(48, 48), scalar(48, 48);
             FrameStats a, b;
-            kernel::setChunkSimdEnabled(true);
             r.render(in, s, simd, a);
-            kernel::setChunkSimdEnabled(false);
-            r.render(in, s, scalar, b);
-            kernel::setChunkSimdEnabled(true);
+            scalarRenderer.render(in, s, scalar, b);
             EXPECT_TRUE(test::bitIdentical(simd, scalar))
                 << toString(mode) << " variant " << variant;
             EXPECT_EQ(a.counters.cellsSampled, b.counters.cellsSampled);
@@ -105,7 +103,7 @@ TEST(Skipping, RememberedBrickTablesFollowGridModeAndTransferFunctions) {
     b.volume = Volume::fromInt16(a.volume->geometry(), std::move(brighter));
     b.prepare(RenderSettings{}, true);
     ASSERT_EQ(a.bricks.brickCounts(), b.bricks.brickCounts());
-    ASSERT_NE(a.bricks.serial(), b.bricks.serial());
+    ASSERT_FALSE(a.bricks == b.bricks);
     // Two focal TFs: one that sees bone alone, and the scene's (contrast vessels and bone), which
     // sees bricks the other may skip.
     TransferFunction boneFocal;
@@ -338,14 +336,13 @@ TEST(Skipping, LutWiderThanFloatEvaluatesTheExactTf) {
                   Volume::fromFloat(synthetic::centredGeometry(ivec3(8), dvec3(1.0)), std::move(v)),
                   tf, s);
     for (const bool simd : {true, false}) {
-        kernel::setChunkSimdEnabled(simd);
+        const CpuRendererOptions options{.simd = simd};
         s.skip.bricks = true;
-        const Image a = sc.render(s, 6, 6, nullptr);
+        const Image a = sc.render(s, 6, 6, nullptr, options);
         s.skip.bricks = false;
-        const Image b = sc.render(s, 6, 6, nullptr);
+        const Image b = sc.render(s, 6, 6, nullptr, options);
         EXPECT_TRUE(test::bitIdentical(a, b)) << "simd " << simd;
     }
-    kernel::setChunkSimdEnabled(true);
 }
 
 }  // namespace

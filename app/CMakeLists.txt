@@ -48,6 +48,10 @@ add_library(focal_app_core STATIC
 )
 target_include_directories(focal_app_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(focal_app_core PUBLIC focal_io focal_renderer PRIVATE focal_warnings)
+if(FOCAL_BUILD_GL)
+    target_link_libraries(focal_app_core PUBLIC focal_renderer_gl)
+    target_compile_definitions(focal_app_core PRIVATE FOCAL_HAVE_GL)
+endif()
 target_compile_definitions(focal_app_core PRIVATE FOCAL_VERSION="${PROJECT_VERSION}")
 
 if(FOCAL_BUILD_GUI)

@@ -68,7 +68,8 @@ struct UiFlags {
     // High DPI (ui_scale.h): style, fonts and fixed sizes are multiplied by uiScale (ImGui
     // units, "points"); the panels read it here.
     float uiScale = 1.0f;
-    bool overlays = true;      // box, focal outline, cursor, triad and text over the 3D view
+    bool overlays = true;  // box, focal outline, cursor, triad and text over the 3D view
+    RenderBackend renderBackend = RenderBackend::Auto;  // View panel: who draws the 3D view
     int focalHandleDrag = -1;  // 3D view: the resize handle being dragged (focalHandlePoints)
     // Screen rectangles (x, y, w, h in points) of named widgets drawn this frame, written to a
     // screenshot's layout file so that real-input tests know where to click.

@@ -16,6 +16,9 @@
 #include "app/core/change_set.h"
 #include "renderer/core/image.h"
 #include "renderer/cpu/cpu_renderer.h"
+#ifdef FOCAL_HAVE_GL
+#include "renderer/gl/gl_renderer.h"
+#endif
 #include "renderer/renderer.h"
 
 namespace focal::app {
@@ -119,9 +122,86 @@ RenderService::StartRecord RenderService::lastStart() const {
     return m_lastStart;
 }
 
+const char* toString(RenderBackend b) {
+    switch (b) {
+        case RenderBackend::Cpu:
+            return "cpu";
+        case RenderBackend::Gl:
+            return "gl";
+        case RenderBackend::Auto:
+            break;
+    }
+    return "auto";
+}
+
+namespace {
+
+// The worker thread's GL backend: its own headless context (GL contexts belong to one thread),
+// made on the first request that asks for GL; `note` says why GL is not used.
+struct WorkerGl {
+#ifdef FOCAL_HAVE_GL
+    std::unique_ptr<gl::GlContext> context;
+    std::unique_ptr<gl::GlRenderer> renderer;
+#endif
+    bool tried = false;
+    bool software = false;
+    std::string note;
+
+    // The GL renderer for this request, or null (then `note` is the reason). The context is made
+    // once; the ray caster is compiled only when a request will use it (not for `auto` on a
+    // software rasteriser).
+    Renderer* forRequest(RenderBackend b) {
+        if (b == RenderBackend::Cpu) {
+            return nullptr;
+        }
+#ifdef FOCAL_HAVE_GL
+        if (!tried) {
+            tried = true;
+            try {
+                context = gl::GlContext::createHeadless();
+                software = context->info().software;
+            } catch (const gl::GlError& e) {
+                note = e.what();
+            }
+        }
+        if (context == nullptr) {
+            return nullptr;
+        }
+        if (b == RenderBackend::Auto && software) {
+            note = context->info().renderer + " is a software rasteriser: auto draws on the CPU";
+            return nullptr;
+        }
+        if (renderer == nullptr) {
+            try {
+                renderer = std::make_unique<gl::GlRenderer>(*context);
+            } catch (const gl::GlError& e) {
+                note = e.what();
+                context.reset();
+                return nullptr;
+            }
+        }
+        return renderer.get();
+#else
+        note = "this build has no GL backend";
+        return nullptr;
+#endif
+    }
+    std::string lastBackend() const {
+#ifdef FOCAL_HAVE_GL
+        if (renderer != nullptr) {
+            return renderer->lastBackend();
+        }
+#endif
+        return "cpu";
+    }
+};
+
+}  // namespace
+
 void RenderService::loop() {
     lowerThreadPriority();
     CpuRenderer renderer;
+    WorkerGl workerGl;
     // Cache of derived data (worker thread only); `features` and `bricks` are valid for the
     // cached* inputs only while haveDerived.
     bool haveDerived = false;
@@ -205,7 +285,11 @@ void RenderService::loop() {
             inputs.focalTf = &req.scene.focalTf;
             inputs.focalShape = &req.scene.focal;
             inputs.cancelled = &abandon;
-            const ChangeSet change = lastFull ? diffRequests(*lastFull, req) : ChangeSet{};
+            Renderer* gpu = workerGl.forRequest(req.backend);
+            const std::string cpuBackend =
+                req.backend == RenderBackend::Cpu ? "cpu" : "cpu (" + workerGl.note + ")";
+            const ChangeSet change =
+                lastFull && gpu == nullptr ? diffRequests(*lastFull, req) : ChangeSet{};
             if (change.kind != ChangeKind::Everything) {
                 // Same camera, context and size: only the footprints of the old and new shape
                 // can differ (recastFocal equals a full render bit for bit).
@@ -261,6 +345,7 @@ void RenderService::loop() {
                 setPicture(frame, lastImage, req.background, 1, serial);
                 frame.featureMs = featureMs;
                 frame.incremental = true;
+                frame.backend = cpuBackend;
                 lastFull = req;
                 std::lock_guard<std::mutex> lock(m_mutex);
                 m_done = std::move(frame);
@@ -281,8 +366,16 @@ void RenderService::loop() {
                 Image image(req.width / level, req.height / level);
                 RenderedFrame frame;
                 RenderInputs levelInputs = inputs;
-                levelInputs.contextCache = level == 1 ? &contextBlocks : nullptr;
-                renderer.render(levelInputs, req.scene.settings, image, frame.stats);
+                if (gpu != nullptr) {
+                    // Whole GL frames: the CPU's block cache and recast are not kept for them.
+                    gpu->render(levelInputs, req.scene.settings, PixelRegion::whole(), image,
+                                frame.stats);
+                    frame.backend = workerGl.lastBackend();
+                } else {
+                    levelInputs.contextCache = level == 1 ? &contextBlocks : nullptr;
+                    renderer.render(levelInputs, req.scene.settings, image, frame.stats);
+                    frame.backend = cpuBackend;
+                }
                 if (superseded()) {
                     // Abandoned between tiles: the image and the blocks it began are partial.
                     if (level == 1) {
@@ -293,7 +386,7 @@ void RenderService::loop() {
                 setPicture(frame, image, req.background, level, serial);
                 frame.featureMs = featureMs;
                 featureMs = 0.0;
-                if (level == 1) {
+                if (level == 1 && gpu == nullptr) {
                     lastImage = std::move(image);
                     lastFull = req;
                 }

@@ -43,6 +43,12 @@ struct RenderScene {
     FocalShape focal;
 };
 
+// Which renderer draws the 3D view (docs/GL.md): Auto is the GL backend on a hardware GPU with
+// OpenGL 4.3, the CPU renderer otherwise; Gl uses any GL (a software rasteriser too); Cpu never
+// touches GL. GL frames are whole frames (no progressive CPU recast of the focal pixels).
+enum class RenderBackend : std::uint8_t { Auto, Cpu, Gl };
+const char* toString(RenderBackend b);  // "auto", "cpu", "gl"
+
 struct RenderRequest {
     VolumePtr volume;
     VolumePtr labels;  // the volume's label volume (label objects match it); may be null
@@ -51,6 +57,7 @@ struct RenderRequest {
     int width = 0;  // full-quality image size in pixels
     int height = 0;
     vec3 background{0.0f};
+    RenderBackend backend = RenderBackend::Auto;
 };
 
 struct RenderedFrame {
@@ -64,6 +71,8 @@ struct RenderedFrame {
     // Made from the previous full-quality image: its focal pixels recast (a focal-only change,
     // stats count only those rays) or re-composited over a new background (no pixel changed).
     bool incremental = false;
+    // What drew it: "cpu", "gl" or "cpu (...)" with the reason GL was not used when it was asked.
+    std::string backend = "cpu";
 };
 
 class RenderService {

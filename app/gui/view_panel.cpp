@@ -14,6 +14,16 @@ namespace focal::app {
 
 bool drawViewPanel(AppState& state) {
     bool changed = false;
+    // The renderer of the 3D view (docs/GL.md): not a rendering setting, so it is no part of
+    // presets or undo; the status line after the frame time says what drew the frame.
+    int backend = static_cast<int>(state.ui.renderBackend);
+    const char* backends[] = {"auto", "cpu", "gl"};
+    if (ImGui::Combo("renderer", &backend, backends, 3)) {
+        state.ui.renderBackend = static_cast<RenderBackend>(backend);
+    }
+    itemTooltip(
+        "auto: the OpenGL backend on a hardware GPU, else the CPU renderer; gl: OpenGL even in "
+        "software (llvmpipe is slower than the CPU here); cpu: the reference renderer.");
     OrbitPose& pose = state.orbit.pose();
     int projection = pose.orthographic ? 1 : 0;
     changed |= ImGui::RadioButton("perspective", &projection, 0);

@@ -34,7 +34,7 @@ void updateRender(Workbench& wb) {
     if (st.data.volume.get() != wb.requestedVolume ||
         st.data.labels.volume.get() != wb.requestedLabels ||
         st.sceneVersion != wb.requestedSceneVersion || !(st.orbit.pose() == wb.requestedPose) ||
-        w != wb.requestedW || h != wb.requestedH) {
+        w != wb.requestedW || h != wb.requestedH || st.ui.renderBackend != wb.requestedBackend) {
         RenderRequest r;
         r.volume = st.data.volume;
         r.labels = st.data.labels.volume;
@@ -43,6 +43,7 @@ void updateRender(Workbench& wb) {
         r.width = w;
         r.height = h;
         r.background = kViewBackground;
+        r.backend = st.ui.renderBackend;
         wb.requestedSerial = wb.renderer->request(std::move(r));
         if (wb.latencyArmed) {
             wb.latencyArmed = false;
@@ -56,12 +57,14 @@ void updateRender(Workbench& wb) {
         wb.requestedPose = st.orbit.pose();
         wb.requestedW = w;
         wb.requestedH = h;
+        wb.requestedBackend = st.ui.renderBackend;
     }
     if (std::optional<RenderedFrame> frame = wb.renderer->takeFrame()) {
         wb.viewTexture.upload(frame->width, frame->height, frame->rgba.data());
         wb.shownSerial = frame->serial;
         wb.shownDownscale = frame->downscale;
         wb.shownStats = frame->stats;
+        wb.shownBackend = frame->backend;
         if (wb.latencyWaiting && frame->serial == wb.latencySerial) {
             const double ms = 1000.0 * (glfwGetTime() - wb.latencyT0);
             if (wb.latencyFirstMs < 0.0) {
@@ -98,7 +101,8 @@ void updateRender(Workbench& wb) {
     } else if (wb.shownDownscale > 1) {
         std::snprintf(wb.viewStatus, sizeof wb.viewStatus, "1/%d", wb.shownDownscale);
     } else {
-        std::snprintf(wb.viewStatus, sizeof wb.viewStatus, "%.0f ms", wb.shownStats.frameMs);
+        std::snprintf(wb.viewStatus, sizeof wb.viewStatus, "%.0f ms, %s", wb.shownStats.frameMs,
+                      wb.shownBackend.c_str());
     }
 }
 

@@ -71,11 +71,13 @@ struct Workbench {
     OrbitPose requestedPose;
     int requestedW = 0;
     int requestedH = 0;
+    RenderBackend requestedBackend = RenderBackend::Auto;
     std::uint64_t requestedSerial = 0;
     std::uint64_t shownSerial = 0;
     int shownDownscale = 0;
     FrameStats shownStats;
-    char viewStatus[96] = "";
+    std::string shownBackend = "cpu";  // what drew the shown frame (RenderedFrame::backend)
+    char viewStatus[192] = "";
 
     // Script runner.
     std::vector<ScriptStep> script;

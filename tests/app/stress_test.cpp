@@ -8,10 +8,12 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 #include "app/cli/stress_scenes.h"
 #include "io/preset_io.h"
+#include "tests/app/stress_1707_volume.h"
 #include "tests/test_util.h"
 
 namespace focal::cli {
@@ -145,20 +147,47 @@ TEST(StressSearch, FirstRandomScenesPass) {
 // Found by `focal stress --seed 1 --count 2000` (scene random/1/1707): a focal cylinder containing
 // the volume and the eye, a 1x1 orthographic image, boundary context: the centre ray was empty
 // with skipping on and coloured with skipping off (METHOD §7 promises the same bits). Replayed from
-// its frozen reproducer (tests/stress/random-1-1707, written by writeReproducer), so a change of
-// the scene generator cannot swap the scene; FOCAL_UPDATE_REPRODUCERS=1 rewrites it.
+// its frozen reproducer (tests/stress/random-1-1707 and its voxels in stress_1707_volume.h,
+// written by writeReproducer), so a change of the scene generator cannot swap the scene;
+// FOCAL_UPDATE_REPRODUCERS=1 rewrites both.
 TEST(StressRegression, Random1707SkippingOnAndOffAgree) {
     tbb::global_control gc(tbb::global_control::max_allowed_parallelism, 8);
     StressChecker checker(8);
-    const std::filesystem::path dir =
+    const std::filesystem::path frozen =
         std::filesystem::path(FOCAL_SOURCE_DIR) / "tests" / "stress" / "random-1-1707";
+    test::TempDir tmp;
+    const std::filesystem::path dir = tmp.path() / "random-1-1707";
     const char* update = std::getenv("FOCAL_UPDATE_REPRODUCERS");
     if (update != nullptr && std::string(update) == "1") {
         const StressScene generated = makeRandomScene(1, 1707, 32);
         writeReproducer(generated, checker.check(generated), dir);
-        GTEST_SKIP() << "reproducer rewritten: " << dir;
+        std::filesystem::create_directories(frozen);
+        for (const char* f : {"case.txt", "preset.json"}) {
+            std::filesystem::copy_file(dir / f, frozen / f,
+                                       std::filesystem::copy_options::overwrite_existing);
+        }
+        const std::string cmd =
+            std::string("python3 ") + FOCAL_SOURCE_DIR + "/scripts/embed_bytes.py " +
+            FOCAL_SOURCE_DIR +
+            "/tests/app/stress_1707_volume.h focal::cli::frozen1707 "
+            "kVolumeNrrd=" +
+            (dir / "volume.nrrd").string() + " kVolumeRaw=" + (dir / "volume.raw").string() +
+            " && clang-format -i " + FOCAL_SOURCE_DIR + "/tests/app/stress_1707_volume.h";
+        ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+        GTEST_SKIP() << "reproducer rewritten: " << frozen << " and tests/app/stress_1707_volume.h";
     }
-    ASSERT_TRUE(std::filesystem::exists(dir / "case.txt")) << dir << " missing";
+    ASSERT_TRUE(std::filesystem::exists(frozen / "case.txt")) << frozen << " missing";
+    std::filesystem::create_directories(dir);
+    for (const char* f : {"case.txt", "preset.json"}) {
+        std::filesystem::copy_file(frozen / f, dir / f);
+    }
+    auto write = [&](const char* name, const unsigned char* data, std::size_t size) {
+        std::ofstream out(dir / name, std::ios::binary);
+        out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
+        ASSERT_TRUE(out.good()) << name;
+    };
+    write("volume.nrrd", frozen1707::kVolumeNrrd, sizeof frozen1707::kVolumeNrrd);
+    write("volume.raw", frozen1707::kVolumeRaw, sizeof frozen1707::kVolumeRaw);
     const StressScene sc = loadReproducer(dir);
     const StressCheck c = checker.check(sc);
     EXPECT_TRUE(c.ok()) << sc.name << ": " << (c.failures.empty() ? "" : c.failures.front());

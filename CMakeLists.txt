@@ -37,12 +37,14 @@ if(FOCAL_SANITIZE)
     add_link_options(-fsanitize=address,undefined)
 endif()
 
+include(GNUInstallDirs)  # install layout (app/ and packaging/)
 find_package(glm REQUIRED)
 find_package(TBB REQUIRED)
 
 add_subdirectory(renderer)
 add_subdirectory(io)
 add_subdirectory(app)
+add_subdirectory(packaging)
 
 if(FOCAL_BUILD_TESTS)
     enable_testing()

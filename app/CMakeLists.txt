@@ -37,14 +37,19 @@ add_library(focal_app_core STATIC
     core/settings_keys.cpp
     core/load_task.cpp
     core/render_service.cpp
+    core/adaptive_quality.cpp
+    core/gl_self_test.cpp
     core/change_set.cpp
     core/slice_overlay.cpp
     core/session.cpp
+    core/autosave.cpp
     core/tf_edit.cpp
     core/settings_store.cpp
     core/ui_scale.cpp
     core/preset_scene.cpp
     core/compare.cpp
+    core/preset_lookup.cpp
+    core/measurement.cpp
 )
 target_include_directories(focal_app_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(focal_app_core PUBLIC focal_io focal_renderer PRIVATE focal_warnings)
@@ -53,6 +58,12 @@ if(FOCAL_BUILD_GL)
     target_compile_definitions(focal_app_core PRIVATE FOCAL_HAVE_GL)
 endif()
 target_compile_definitions(focal_app_core PRIVATE FOCAL_VERSION="${PROJECT_VERSION}")
+# Presets by name: the installed ones relative to the installed executable (so a moved prefix still
+# finds them), and the source tree's for an executable inside this build tree.
+file(RELATIVE_PATH FOCAL_PRESETS_FROM_BINDIR "${CMAKE_INSTALL_FULL_BINDIR}"
+     "${CMAKE_INSTALL_FULL_DATADIR}/focal/presets")
+set_source_files_properties(core/preset_lookup.cpp PROPERTIES COMPILE_DEFINITIONS
+    "FOCAL_PRESETS_FROM_BINDIR=\"${FOCAL_PRESETS_FROM_BINDIR}\";FOCAL_BUILD_DIR=\"${PROJECT_BINARY_DIR}\";FOCAL_SOURCE_PRESET_DIR=\"${PROJECT_SOURCE_DIR}/presets\"")
 
 if(FOCAL_BUILD_GUI)
     find_package(PkgConfig REQUIRED)
@@ -68,6 +79,7 @@ if(FOCAL_BUILD_GUI)
         gui/workbench_render.cpp
         gui/workbench_export.cpp
         gui/workbench_capture.cpp
+        gui/workbench_autosave.cpp
         gui/workbench_layout.cpp
         gui/ab_window.cpp
         gui/shortcuts.cpp
@@ -82,15 +94,16 @@ if(FOCAL_BUILD_GUI)
         gui/view_panel.cpp
         gui/scene_panels.cpp
         gui/session_panels.cpp
+        gui/measurement_panel.cpp
         gui/tf_editor.cpp
     )
     target_link_libraries(focal_gui
         PUBLIC focal_app_core
         PRIVATE PkgConfig::IMGUI PkgConfig::EPOXY PkgConfig::STB glfw ${CMAKE_DL_LIBS} focal_warnings)
-    target_compile_definitions(focal_gui PRIVATE FOCAL_PRESET_DIR="${PROJECT_SOURCE_DIR}/presets")
 endif()
 
 add_executable(focal main.cpp)
+install(TARGETS focal RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 target_link_libraries(focal PRIVATE focal_cli focal_warnings)
 if(FOCAL_BUILD_GUI)
     target_link_libraries(focal PRIVATE focal_gui)

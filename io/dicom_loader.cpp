@@ -19,6 +19,7 @@
 #include <sstream>
 
 #include "io/loader_internal.h"
+#include "io/reader_messages.h"
 
 namespace focal::io {
 namespace detail {
@@ -694,7 +695,6 @@ std::string otherSeriesText(const Scan& scan, const std::string& chosen) {
 }  // namespace
 
 VolumePtr loadDicom(const std::string& path, bool isFile, const LoadOptions& options) {
-    itk::Object::GlobalWarningDisplayOff();
     reportProgress(options.progress, 0.0, "reading DICOM headers");
     std::string wanted = options.seriesUid;
     std::string folder = path;
@@ -739,7 +739,8 @@ VolumePtr loadDicom(const std::string& path, bool isFile, const LoadOptions& opt
 }  // namespace detail
 
 std::vector<SeriesInfo> listDicomSeries(const std::string& directory) {
-    itk::Object::GlobalWarningDisplayOff();
+    // A listing is no load: what GDCM prints while scanning headers is captured and dropped.
+    detail::ReaderMessageCapture quiet;
     if (detail::classifyPath(directory) != detail::PathKind::Directory) {
         throw IoError(directory, "is a file, not a DICOM folder");
     }

@@ -17,6 +17,7 @@
 #include <sstream>
 
 #include "io/loader_internal.h"
+#include "io/reader_messages.h"
 
 namespace focal::io {
 namespace detail {
@@ -245,7 +246,6 @@ void storeInteger(std::vector<T> buffer, Decoded& d) {
 }  // namespace
 
 VolumePtr loadItkFile(const std::string& path, const LoadOptions& options) {
-    itk::Object::GlobalWarningDisplayOff();
     reportProgress(options.progress, 0.0, "reading header");
     checkHeaderSpacing(path);
     itk::ImageIOBase::Pointer io = itk::ImageIOFactory::CreateImageIO(
@@ -437,6 +437,8 @@ void writeNrrd(const Volume& volume, const std::string& path) {
     if (!l.ends_with(".nrrd") && !l.ends_with(".nhdr")) {
         throw IoError(path, "output must be a .nrrd (or .nhdr) file");
     }
+    // io never prints: what ITK would print while writing is captured and dropped.
+    detail::ReaderMessageCapture quiet;
     try {
         if (volume.voxelType() == VoxelType::Int16) {
             writeAs(volume, volume.int16Voxels(), path);

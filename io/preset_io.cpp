@@ -14,6 +14,8 @@
 #include <sstream>
 
 #include "io/io_error.h"
+#include "io/nearest_name.h"
+#include "io/preset_upgrade.h"
 
 namespace focal::io {
 
@@ -22,9 +24,16 @@ namespace {
 using json = nlohmann::ordered_json;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
+// A key the schema does not know, and the valid key at its level nearest to it ("" if none is).
+struct UnknownKey {
+    std::string path;
+    std::string suggestion;
+};
+
 struct Ctx {
     std::string file;
     std::vector<std::string>* warnings;
+    std::vector<UnknownKey>* unknownKeys = nullptr;  // what --set is checked against
 };
 
 [[noreturn]] void fail(const Ctx& c, const std::string& path, const std::string& msg) {
@@ -83,6 +92,10 @@ Range between(double lo, double hi) {
     return Range{lo, hi, false, false};
 }
 
+std::string suggestionText(const UnknownKey& k) {
+    return k.suggestion.empty() ? std::string() : ", did you mean " + k.suggestion + "?";
+}
+
 // An object being read: the JSON value, its path, and the keys it may hold.
 class Obj {
 public:
@@ -92,9 +105,17 @@ public:
             fail(ctx, m_path, "expected an object, got " + got(j));
         }
         for (auto it = j.begin(); it != j.end(); ++it) {
-            if (std::find(known.begin(), known.end(), it.key()) == known.end() && ctx.warnings) {
-                ctx.warnings->push_back(ctx.file + ": unknown key " + join(m_path, it.key()) +
-                                        " (ignored)");
+            if (std::find(known.begin(), known.end(), it.key()) != known.end()) {
+                continue;
+            }
+            const std::optional<std::string> near = nearestName(it.key(), known);
+            const UnknownKey unknown{join(m_path, it.key()), near ? join(m_path, *near) : ""};
+            if (ctx.warnings) {
+                ctx.warnings->push_back(ctx.file + ": unknown key " + unknown.path + " (ignored)" +
+                                        suggestionText(unknown));
+            }
+            if (ctx.unknownKeys) {
+                ctx.unknownKeys->push_back(unknown);
             }
         }
     }
@@ -458,12 +479,14 @@ void featuresFromJ(const Ctx& c, const json& j, FeatureSettings& f) {
                                              GradientOperator::Central, GradientOperator::Sobel}));
     o.number("sigma_mm", f.sigmaMm, between(0.0, 100.0));
     o.enumeration<TauMode>("tau_mode", f.tauMode, tauModeFromString,
-                           namesOf({TauMode::Absolute, TauMode::Percentile}));
+                           namesOf({TauMode::Absolute, TauMode::Percentile, TauMode::Auto}));
     const Range tauRange = f.tauMode == TauMode::Percentile ? between(0.0, 100.0) : atLeast(0.0);
     o.number("tau", f.tau, tauRange);
     o.boolean("hysteresis", f.hysteresis);
     o.number("tau_low", f.tauLow, tauRange);
-    if (f.hysteresis && f.tauLow > f.tau) {
+    // Auto with tau 0 means the default k; autoTau keeps the low tau at or below the high one.
+    const bool defaultAutoK = f.tauMode == TauMode::Auto && f.tau == 0.0;
+    if (f.hysteresis && f.tauLow > f.tau && !defaultAutoK) {
         fail(c, o.at("tau_low"),
              "expected a number <= tau (" + num2s(f.tau) + ") with hysteresis, got " +
                  num2s(f.tauLow));
@@ -543,12 +566,51 @@ json sessionToJ(const SessionInfo& s) {
     if (s.labels) {
         j["label_volume"] = labelsToJ(*s.labels);
     }
+    if (s.render) {
+        j["render"] = {{"backend", s.render->backend}, {"drawn_by", s.render->drawnBy}};
+    }
+    if (!s.measurements.empty()) {
+        json list = json::array();
+        for (const SessionMeasurement& m : s.measurements) {  // length_mm: for readers only
+            list.push_back({{"name", m.name},
+                            {"a_mm", vec2j(m.aMm)},
+                            {"b_mm", vec2j(m.bMm)},
+                            {"length_mm", glm::distance(m.aMm, m.bMm)}});
+        }
+        j["measurements"] = std::move(list);
+    }
     return j;
+}
+
+std::vector<SessionMeasurement> measurementsFromJ(const Ctx& c, const json& j,
+                                                  const std::string& path) {
+    if (!j.is_array()) {
+        fail(c, path, "expected an array of measurements, got " + got(j));
+    }
+    std::vector<SessionMeasurement> out;
+    for (std::size_t i = 0; i < j.size(); ++i) {
+        const Obj o(c, j[i], path + "[" + std::to_string(i) + "]",
+                    {"name", "a_mm", "b_mm", "length_mm"});
+        SessionMeasurement m;
+        o.string("name", m.name);
+        for (const char* key : {"a_mm", "b_mm"}) {
+            if (!o.get(key)) {
+                fail(c, o.at(key), "missing (expected an array of 3 numbers, world mm)");
+            }
+        }
+        o.vec("a_mm", m.aMm, kAny);
+        o.vec("b_mm", m.bMm, kAny);
+        double lengthMm = 0.0;  // recomputed from the points; checked as a number only
+        o.number("length_mm", lengthMm, atLeast(0.0));
+        out.push_back(std::move(m));
+    }
+    return out;
 }
 
 SessionInfo sessionFromJ(const Ctx& c, const json& j) {
     const Obj o(c, j, "session",
-                {"program", "volume_hash", "volume_dims", "volume_spacing_mm", "label_volume"});
+                {"program", "volume_hash", "volume_dims", "volume_spacing_mm", "label_volume",
+                 "render", "measurements"});
     SessionInfo s;
     o.string("program", s.program);
     hexHash(o, "volume_hash", s.volumeHash);
@@ -569,6 +631,16 @@ SessionInfo sessionFromJ(const Ctx& c, const json& j) {
     o.vec("volume_spacing_mm", s.volumeSpacingMm, above(0.0));
     if (const json* l = o.get("label_volume")) {
         s.labels = labelsFromJ(c, *l, o.at("label_volume"));
+    }
+    if (const json* r = o.get("render")) {
+        const Obj ro(c, *r, o.at("render"), {"backend", "drawn_by"});
+        SessionInfo::Render render;
+        ro.string("backend", render.backend);
+        ro.string("drawn_by", render.drawnBy);
+        s.render = render;
+    }
+    if (const json* m = o.get("measurements")) {
+        s.measurements = measurementsFromJ(c, *m, o.at("measurements"));
     }
     return s;
 }
@@ -637,6 +709,7 @@ json presetToJ(const Preset& p) {
     return j;
 }
 
+// upgradeSchema has brought every file to kPresetVersion; only `--set version=...` gets here wrong.
 void checkVersion(const Ctx& c, const json& root) {
     const auto it = root.find("version");
     if (it == root.end()) {
@@ -861,11 +934,14 @@ void writeFile(const std::filesystem::path& path, const std::string& text) {
 PresetLoad parsePreset(const std::string& jsonText, const std::string& sourceName,
                        const std::vector<std::string>& overrides) {
     PresetLoad out;
-    const Ctx c{sourceName, &out.warnings};
+    std::vector<UnknownKey> unknownKeys;
+    const Ctx c{sourceName, &out.warnings, &unknownKeys};
     json root = parseText(c, jsonText);
     if (!root.is_object()) {
         fail(c, "", "expected a JSON object, got " + got(root));
     }
+    // Files of earlier schemas are upgraded first: overrides name the current schema's keys.
+    detail::upgradeSchema(root, sourceName, detail::presetUpgradeSteps());
     for (const std::string& o : overrides) {
         applyOverride(c, root, o);
     }
@@ -873,16 +949,10 @@ PresetLoad parsePreset(const std::string& jsonText, const std::string& sourceNam
     // An override that landed on an unknown key would silently do nothing: refuse it.
     for (const std::string& o : overrides) {
         const std::string key = o.substr(0, o.find('='));
-        for (const std::string& w : out.warnings) {
-            const std::string tag = ": unknown key ";
-            const auto at = w.find(tag);
-            if (at == std::string::npos) {
-                continue;
-            }
-            const std::string unknown =
-                w.substr(at + tag.size(), w.rfind(" (ignored)") - at - tag.size());
-            if (key == unknown || key.rfind(unknown + ".", 0) == 0) {
-                throw IoError(sourceName, "--set " + o + ": unknown key " + unknown);
+        for (const UnknownKey& unknown : unknownKeys) {
+            if (key == unknown.path || key.rfind(unknown.path + ".", 0) == 0) {
+                throw IoError(sourceName, "--set " + o + ": unknown key " + unknown.path +
+                                              suggestionText(unknown));
             }
         }
     }
@@ -906,11 +976,11 @@ TransferFunction parseTransferFunction(const std::string& jsonText, const std::s
                                        std::vector<std::string>* warnings) {
     std::vector<std::string> local;
     const Ctx c{sourceName, warnings ? warnings : &local};
-    const json root = parseText(c, jsonText);
+    json root = parseText(c, jsonText);
     if (!root.is_object()) {
         fail(c, "", "expected a JSON object, got " + got(root));
     }
-    checkVersion(c, root);
+    detail::upgradeSchema(root, sourceName, detail::presetUpgradeSteps());
     const Obj top(c, root, "", {"version", "transfer_function"});
     const json* tf = top.get("transfer_function");
     if (!tf) {

@@ -57,6 +57,15 @@ std::optional<SessionLabels::Source> sessionLabelSourceFromString(std::string_vi
 std::filesystem::path sessionLabelFile(const std::filesystem::path& presetPath,
                                        const SessionLabels& labels);
 
+// A ruler of the workbench's Measurements panel ("session.measurements", docs/GUI.md): two world
+// points (LPS mm, whatever the preset's positions frame); its length is |b - a|.
+struct SessionMeasurement {
+    std::string name;
+    dvec3 aMm{0.0};
+    dvec3 bMm{0.0};
+    bool operator==(const SessionMeasurement&) const = default;
+};
+
 // Facts the workbench writes beside a screenshot so the picture can be reproduced and its volume
 // recognised. Never the volume's path, file name or any DICOM patient/study field.
 struct SessionInfo {
@@ -65,6 +74,15 @@ struct SessionInfo {
     std::array<int, 3> volumeDims{0, 0, 0};
     dvec3 volumeSpacingMm{0.0};
     std::optional<SessionLabels> labels;  // nullopt: not recorded (presets, older sidecars)
+    std::vector<SessionMeasurement> measurements;  // none in older sidecars
+    // "session.render": which renderer was asked for ("auto", "cpu", "gl") and what drew the
+    // picture (the frame's backend, e.g. "cpu (...)", or "gl (<GL renderer, vendor, version>)").
+    // nullopt: not recorded (older sidecars). `focal render` does not read it back.
+    struct Render {
+        std::string backend;
+        std::string drawnBy;
+    };
+    std::optional<Render> render;
 };
 
 // Everything a preset file describes. Positions are RELATIVE TO THE VOLUME CENTRE (the centre of
@@ -87,14 +105,16 @@ struct Preset {
 
 struct PresetLoad {
     Preset preset;
-    std::vector<std::string> warnings;  // "<file>: unknown key context.boundry (ignored)", ...
+    // "<file>: unknown key context.boundry (ignored), did you mean context.boundary?", ...
+    std::vector<std::string> warnings;
 };
 
 // Parse a preset. `sourceName` names the file in messages. `overrides` are "json.path=value"
 // (value parsed as JSON, else taken as a string), applied before parsing, e.g.
-// "context.boundary.ks=1.5", "context.mode=dmip"; an override of an unknown key is an error.
-// Throws IoError(sourceName, "<json.path>: expected ..., got ...") on the first bad field, a
-// wrong or missing version, or malformed JSON.
+// "context.boundary.ks=1.5", "context.mode=dmip"; an override of an unknown key is an error
+// (with the nearest valid key). A file of an earlier schema version is upgraded first
+// (io/preset_upgrade.h). Throws IoError(sourceName, "<json.path>: expected ..., got ...") on the
+// first bad field, a missing, malformed or newer version, or malformed JSON.
 PresetLoad parsePreset(const std::string& jsonText, const std::string& sourceName,
                        const std::vector<std::string>& overrides = {});
 PresetLoad loadPreset(const std::filesystem::path& path,

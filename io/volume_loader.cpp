@@ -20,6 +20,7 @@
 #include <stdexcept>
 
 #include "io/loader_internal.h"
+#include "io/reader_messages.h"
 #include "renderer/synthetic/phantom.h"
 
 #if defined(__SANITIZE_ADDRESS__)
@@ -344,6 +345,7 @@ VolumePtr finish(const std::string& path, Decoded decoded, const LoadOptions& op
             std::vector<float>().swap(decoded.f32);
         }
     }
+    attachReaderWarnings(decoded.info);
     try {
         if (!decoded.i16.empty()) {
             return Volume::fromInt16(decoded.geometry, std::move(decoded.i16),
@@ -369,6 +371,8 @@ VolumePtr loadVolume(const std::string& path, const LoadOptions& options) {
         return v;
     }
     const PathKind kind = classifyPath(path);
+    // ITK and GDCM print to stderr; for the load, their messages go to the volume's info instead.
+    ReaderMessageCapture capture;
     if (kind == PathKind::Directory) {
         std::string trimmed = path;
         while (trimmed.size() > 1 && trimmed.back() == '/') {
@@ -389,6 +393,32 @@ VolumePtr loadVolume(const std::string& path, const LoadOptions& options) {
     throw IoError(path,
                   "unrecognised format: expected a DICOM file or folder, .nrrd, .nhdr, .nii, "
                   ".nii.gz, .mha or .mhd");
+}
+
+std::string readerWarningSummary(const VolumeInfo& info, const std::string& whereListed) {
+    if (info.readerWarnings.empty()) {
+        return {};
+    }
+    std::uint64_t total = 0;
+    for (const ReaderWarning& w : info.readerWarnings) {
+        total += w.count;
+    }
+    // One example keeps the line short; the first one seen is the one a reader sees first too.
+    constexpr std::size_t kExampleChars = 80;
+    std::string example = info.readerWarnings.front().text;
+    if (example.size() > kExampleChars) {
+        example = example.substr(0, kExampleChars - 3) + "...";
+    }
+    std::string line =
+        std::to_string(total) + (total == 1 ? " reader warning" : " reader warnings");
+    if (info.readerWarnings.size() > 1) {
+        line += " (" + std::to_string(info.readerWarnings.size()) + " different)";
+    }
+    line += ", e.g. \"" + example + "\"";
+    if (!whereListed.empty()) {
+        line += "; " + whereListed;
+    }
+    return line;
 }
 
 VolumePtr loadLabelVolume(const std::string& path, const Volume& ct, const LoadOptions& options) {

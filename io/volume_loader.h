@@ -42,6 +42,11 @@ std::vector<SeriesInfo> listDicomSeries(const std::string& directory);
 VolumePtr loadLabelVolume(const std::string& path, const Volume& ct,
                           const LoadOptions& options = {});
 
+// One line for what ITK and GDCM printed during the load (VolumeInfo::readerWarnings), e.g.
+// `12 reader warnings (2 different), e.g. "Missing dict entry ..."; --verbose lists them`, where
+// `whereListed` ("--verbose lists them") says how to see them all. "" when there were none.
+std::string readerWarningSummary(const VolumeInfo& info, const std::string& whereListed);
+
 // Writes any volume as NRRD (gzip) with its geometry, through ITK.
 void writeNrrd(const Volume& volume, const std::string& path);
 

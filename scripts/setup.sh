@@ -10,6 +10,7 @@ packages=(
     libimgui-dev libglfw3-dev libglm-dev libinsighttoolkit5-dev libtbb-dev libepoxy-dev
     nlohmann-json3-dev libcli11-dev libstb-dev libgtest-dev libbenchmark-dev
     xvfb xauth libgl1-mesa-dri libegl-mesa0 xdotool clang-format
+    dpkg-dev file desktop-file-utils
 )
 
 missing=()

@@ -31,12 +31,13 @@ focal_add_gtest(renderer_tests unit 120
     renderer/image_metrics_test.cpp
     renderer/gradient_test.cpp
     renderer/boundary_mask_test.cpp
+    renderer/auto_tau_test.cpp
     renderer/feature_volumes_test.cpp
     renderer/brick_grid_test.cpp renderer/chunk_sampler_test.cpp
     renderer/phantom_test.cpp
     renderer/focal_shape_test.cpp
     LIBS focal_renderer)
-focal_add_gtest(render_tests unit 300 renderer/compositing_test.cpp renderer/ray_lattice_test.cpp renderer/modes_test.cpp renderer/cpu_renderer_test.cpp renderer/skipping_test.cpp renderer/renderer_isolation_test.cpp renderer/cell_compositor_test.cpp renderer/run_visitor_test.cpp LIBS focal_renderer)
+focal_add_gtest(render_tests unit 300 renderer/compositing_test.cpp renderer/ray_lattice_test.cpp renderer/modes_test.cpp renderer/cpu_renderer_test.cpp renderer/skipping_test.cpp renderer/renderer_isolation_test.cpp renderer/cell_compositor_test.cpp renderer/run_visitor_test.cpp renderer/reference_features_test.cpp LIBS focal_renderer)
 focal_add_gtest(golden_tests unit 300 renderer/golden_test.cpp LIBS focal_io focal_renderer)
 target_compile_definitions(golden_tests PRIVATE FOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 focal_add_gtest(paper_figure_tests unit 300 renderer/paper_figures_test.cpp renderer/focal_objects_test.cpp LIBS focal_app_core)
@@ -66,8 +67,10 @@ add_subdirectory(io)
 if(FOCAL_BUILD_BENCH)
     add_subdirectory(bench)
 endif()
-focal_add_gtest(data_tests data 300 data/real_data_load_test.cpp data/features_data_test.cpp LIBS focal_io)
-focal_add_gtest(app_tests unit 120 app/slice_mapping_test.cpp app/orbit_controller_test.cpp app/undo_script_test.cpp app/app_state_test.cpp app/focal_overlay_test.cpp app/session_test.cpp app/tf_edit_test.cpp app/settings_store_test.cpp app/focal_handles_test.cpp LIBS focal_app_core focal_cli)
+focal_add_gtest(data_tests data 300 data/real_data_load_test.cpp data/features_data_test.cpp data/auto_tau_data_test.cpp data/reader_warnings_data_test.cpp LIBS focal_io)
+focal_add_gtest(app_tests unit 120 app/slice_mapping_test.cpp app/orbit_controller_test.cpp app/undo_script_test.cpp app/app_state_test.cpp app/focal_overlay_test.cpp app/session_test.cpp app/tf_edit_test.cpp app/settings_store_test.cpp app/focal_handles_test.cpp app/preset_lookup_test.cpp app/measurement_test.cpp LIBS focal_app_core focal_cli)
+# Autosave: forks writers and kills them mid-save (its own executable: no other test's threads).
+focal_add_gtest(autosave_tests unit 300 app/autosave_test.cpp LIBS focal_app_core)
 focal_add_gtest(compare_tests unit 120 app/compare_command_test.cpp LIBS focal_cli)
 focal_add_gtest(bench_tests unit 120 app/bench_convergence_test.cpp LIBS focal_cli)
 focal_add_gtest(stress_tests stress 600 app/stress_test.cpp LIBS focal_cli)
@@ -92,7 +95,18 @@ if(FOCAL_BUILD_GUI)  # scripted workbench runs in a real window under xvfb-run (
     add_test(NAME gui_session COMMAND gui_session_tests)
     set_tests_properties(gui_session PROPERTIES LABELS gui TIMEOUT 400 RESOURCE_LOCK xvfb RUN_SERIAL TRUE)
 endif()
+# Install into a temporary prefix and run the installed focal by preset name; with dpkg-deb, the
+# Debian package and its Depends (label package; the Release pass of ./test.sh runs them).
+add_test(NAME package_install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package/install_test.sh
+         ${CMAKE_COMMAND} ${PROJECT_BINARY_DIR} $<BOOL:${FOCAL_BUILD_GUI}>)
+set_tests_properties(package_install PROPERTIES LABELS package TIMEOUT 300 RESOURCE_LOCK focal_install)
+find_program(FOCAL_DPKG_DEB dpkg-deb)
+if(FOCAL_DPKG_DEB)
+    add_test(NAME package_deb COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package/deb_test.sh
+             ${CMAKE_CPACK_COMMAND} ${PROJECT_BINARY_DIR} $<BOOL:${FOCAL_BUILD_GUI}> $<BOOL:${FOCAL_BUILD_GL}>)
+    set_tests_properties(package_deb PROPERTIES LABELS package TIMEOUT 300 RESOURCE_LOCK focal_install)
+endif()
 focal_add_gtest(recast_tests unit 300 renderer/incremental_recast_test.cpp renderer/focal_outline_test.cpp renderer/segment_units_test.cpp renderer/unit_store_test.cpp renderer/block_merge_test.cpp renderer/block_run_test.cpp LIBS focal_renderer)
 focal_add_gtest(change_set_tests unit 300 app/change_set_test.cpp LIBS focal_app_core)
 focal_add_gtest(render_cancel_tests unit 300 renderer/render_cancel_test.cpp LIBS focal_renderer)
-focal_add_gtest(render_service_tests unit 300 app/render_service_test.cpp LIBS focal_app_core)
+focal_add_gtest(render_service_tests unit 300 app/render_service_test.cpp app/adaptive_quality_test.cpp LIBS focal_app_core)

@@ -20,10 +20,23 @@ std::string ChosenRenderer::lastBackend() const {
     return "cpu";
 }
 
-ChosenRenderer chooseRenderer(const std::string& choice) {
+ChosenRenderer chooseRenderer(const std::string& choice, const GlTextureWords& textures) {
     if (choice != "auto" && choice != "gl" && choice != "cpu") {
         throw std::invalid_argument("--backend: expected auto, cpu or gl, got '" + choice + "'");
     }
+#ifdef FOCAL_HAVE_GL
+    gl::GlRendererOptions glOptions;
+    try {
+        glOptions.volume = gl::parseGlVolumeFormat(textures.volume);
+        glOptions.gradient = gl::parseGlGradientFormat(textures.gradient);
+    } catch (const std::invalid_argument& e) {
+        throw std::invalid_argument(std::string("--gl-volume-format / --gl-gradient-format: ") +
+                                    e.what());
+    }
+    glOptions.hardwareFilter = textures.hardwareFilter;
+#else
+    (void)textures;
+#endif
     ChosenRenderer out;
     if (choice != "cpu") {
 #ifdef FOCAL_HAVE_GL
@@ -35,7 +48,9 @@ ChosenRenderer chooseRenderer(const std::string& choice) {
                            " is a software rasteriser, slower than the CPU renderer; "
                            "--backend gl uses it";
             } else {
-                out.renderer = std::make_unique<gl::GlRenderer>(*context);
+                auto glRenderer = std::make_unique<gl::GlRenderer>(*context);
+                glRenderer->setOptions(glOptions);
+                out.renderer = std::move(glRenderer);
                 out.glContext = context;
                 out.gl = true;
                 return out;

@@ -20,8 +20,15 @@ struct ChosenRenderer {
     std::string lastBackend() const;
 };
 
+// The GL backend's texture options as the command line spells them (GlRendererOptions).
+struct GlTextureWords {
+    std::string volume = "int16";    // --gl-volume-format int16 | snorm16 | float32
+    std::string gradient = "int16";  // --gl-gradient-format int16 | snorm16
+    bool hardwareFilter = false;     // --gl-hardware-filter
+};
+
 // choice: "auto" (GL only on hardware), "gl" (GL, software rasterisers included) or "cpu".
-// Throws std::invalid_argument for another word.
-ChosenRenderer chooseRenderer(const std::string& choice);
+// Throws std::invalid_argument for another word (in `choice` or `textures`).
+ChosenRenderer chooseRenderer(const std::string& choice, const GlTextureWords& textures = {});
 
 }  // namespace focal::cli

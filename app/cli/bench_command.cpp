@@ -24,6 +24,7 @@
 #include "app/cli/bench_report.h"
 #include "app/cli/cli_common.h"
 #include "app/cli/command_options.h"
+#include "app/core/preset_lookup.h"
 #include "io/preset_io.h"
 #include "renderer/cpu/cpu_renderer.h"
 #include "renderer/eval/image_metrics.h"
@@ -348,8 +349,11 @@ int runBench(const BenchOptions& o) {
     std::vector<std::string> presets = o.presets;
     if (presets.empty()) {
         for (const char* n : {"liver-boundary", "liver-dmip", "liver-iso", "liver-dvr"}) {
-            presets.push_back(std::string("presets/") + n + ".json");
+            presets.emplace_back(n);
         }
+    }
+    for (std::string& p : presets) {
+        p = app::resolvePreset(p).string();
     }
     int width = o.quick ? 256 : 512;
     int height = width;
@@ -400,6 +404,7 @@ int runBench(const BenchOptions& o) {
         io::LoadOptions lo;
         lo.progress = terminalProgress();
         const VolumePtr volume = io::loadVolume(volPath, lo);
+        printReaderWarnings(stderr, *volume, o.verbose, "focal: warning: ");
         const std::string tag = volumeTag(volPath);
         std::vector<BenchPoint> points;
         std::vector<PresetReport> reports;

@@ -46,6 +46,28 @@ ProgressCallback terminalProgress() {
     };
 }
 
+void printReaderWarnings(std::FILE* out, const Volume& volume, bool verbose, const char* prefix) {
+    const std::vector<ReaderWarning>& all = volume.info().readerWarnings;
+    if (all.empty()) {
+        return;
+    }
+    if (!verbose) {
+        std::fprintf(out, "%s%s\n", prefix,
+                     io::readerWarningSummary(volume.info(), "--verbose lists them").c_str());
+        return;
+    }
+    std::uint64_t total = 0;
+    for (const ReaderWarning& w : all) {
+        total += w.count;
+    }
+    std::fprintf(out, "%s%llu reader warnings, %zu different (count, message):\n", prefix,
+                 static_cast<unsigned long long>(total), all.size());
+    for (const ReaderWarning& w : all) {
+        std::fprintf(out, "%s  %llux %s\n", prefix, static_cast<unsigned long long>(w.count),
+                     w.text.c_str());
+    }
+}
+
 double peakRssMiB() {
     std::ifstream status("/proc/self/status");
     std::string key;

@@ -3,6 +3,7 @@
 // io::SessionLabels). METHOD: none (docs/GUI.md for the sidecar).
 #pragma once
 
+#include <cstdio>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -15,6 +16,11 @@ namespace focal::cli {
 
 // A ProgressCallback that draws a bar on stderr when it is a terminal, and nothing otherwise.
 ProgressCallback terminalProgress();
+
+// What ITK and GDCM printed while `volume` loaded (VolumeInfo::readerWarnings), to `out`, each
+// line after `prefix`: one summary line, or with `verbose` every message with its count. Nothing
+// when there were none. Every command that loads calls it, so the reader noise reads the same.
+void printReaderWarnings(std::FILE* out, const Volume& volume, bool verbose, const char* prefix);
 
 // Peak resident set size of this process in MiB (from /proc/self/status VmHWM).
 double peakRssMiB();

@@ -17,6 +17,7 @@ struct InfoOptions {
     bool strict = false;
     bool refuseNonFinite = false;
     int bench = 0;
+    bool verbose = false;  // --verbose: list the reader warnings, not one summary line
 };
 
 struct FeaturesOptions {
@@ -28,6 +29,7 @@ struct FeaturesOptions {
     std::string tauLow;
     int threads = 0;
     int brickSize = BrickGrid::kDefaultBrickSize;
+    bool verbose = false;  // --verbose: list the reader warnings, not one summary line
 };
 
 struct ConvertOptions {
@@ -35,6 +37,7 @@ struct ConvertOptions {
     std::string output;
     std::string series;
     bool strict = false;
+    bool verbose = false;  // --verbose: list the reader warnings, not one summary line
 };
 
 struct RenderOptions {
@@ -51,7 +54,11 @@ struct RenderOptions {
     bool reference = false;
     int repeat = 1;
     int threads = 0;
-    std::string backend = "auto";  // auto | cpu | gl (app/cli/backend.h)
+    std::string backend = "auto";            // auto | cpu | gl (app/cli/backend.h)
+    std::string glVolumeFormat = "int16";    // --gl-volume-format (GlTextureWords)
+    std::string glGradientFormat = "int16";  // --gl-gradient-format
+    bool glHardwareFilter = false;           // --gl-hardware-filter
+    bool verbose = false;  // --verbose: list the reader warnings, not one summary line
 };
 
 struct CompareOptions {
@@ -66,6 +73,7 @@ struct CompareOptions {
     int repeat = 3;
     int threads = 0;
     float gain = 10.0f;
+    bool verbose = false;  // --verbose: list the reader warnings, not one summary line
 };
 
 struct StressOptions {
@@ -93,6 +101,7 @@ struct BenchOptions {
     bool noConvergence = false;
     std::string backend = "cpu";  // cpu | gl | both (app/cli/backend.h)
     std::string commandLine;
+    bool verbose = false;  // --verbose: list the reader warnings, not one summary line
 };
 
 int runInfo(const InfoOptions& o);

@@ -26,6 +26,8 @@ void addInfoCommand(CLI::App& app, int& exitCode) {
                   "refuse NaN/Inf voxels instead of replacing them");
     cmd->add_option("--bench", options->bench, "load N more times and print the load times")
         ->check(CLI::Range(0, 100));
+    cmd->add_flag("--verbose", options->verbose,
+                  "list every ITK/GDCM reader warning of the load, not one summary line");
     cmd->callback([options, &exitCode]() { exitCode = runInfo(*options); });
 }
 
@@ -39,12 +41,16 @@ void addFeaturesCommand(CLI::App& app, int& exitCode) {
     cmd->add_option("--out", options->outDir, "output folder")->required();
     cmd->add_option("--operator", options->op, "gradient operator: zh (default), central, sobel");
     cmd->add_option("--sigma", options->sigmaMm, "Gaussian pre-smoothing in mm (0 = off)");
-    cmd->add_option("--tau", options->tau,
-                    "NMS threshold: value/mm (0 = the paper), or a percentile p90 / 90%");
+    cmd->add_option(
+        "--tau", options->tau,
+        "NMS threshold: value/mm (0 = the paper), a percentile p90 / 90%, or auto / auto:K "
+        "(K x the noise of |g|)");
     cmd->add_option("--tau-low", options->tauLow,
                     "hysteresis low threshold (same form as --tau); --tau is then the high one");
     cmd->add_option("--brick", options->brickSize, "brick size in voxels (default 8)");
     cmd->add_option("--threads", options->threads, "TBB threads (0 = all)");
+    cmd->add_flag("--verbose", options->verbose,
+                  "list every ITK/GDCM reader warning of the load, not one summary line");
     cmd->callback([options, &exitCode]() { exitCode = runFeatures(*options); });
 }
 
@@ -56,6 +62,8 @@ void addConvertCommand(CLI::App& app, int& exitCode) {
     cmd->add_option("output", options->output, "output .nrrd file")->required();
     cmd->add_option("--series", options->series, "DICOM folder: load this SeriesInstanceUID");
     cmd->add_flag("--strict", options->strict, "refuse gantry tilt and non-uniform slice spacing");
+    cmd->add_flag("--verbose", options->verbose,
+                  "list every ITK/GDCM reader warning of the load, not one summary line");
     cmd->callback([options, &exitCode]() { exitCode = runConvert(*options); });
 }
 
@@ -66,7 +74,9 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
     cmd->add_option("volume", opts->volume,
                     "DICOM folder/file, .nrrd/.nhdr, .nii(.gz), .mha/.mhd or phantom[:WxHxD]")
         ->required();
-    cmd->add_option("--preset", opts->preset, "preset JSON (schema: presets/README.md)")
+    cmd->add_option("--preset", opts->preset,
+                    "preset name (liver-dvr: the installed presets) or JSON file (schema: "
+                    "presets/README.md)")
         ->required();
     cmd->add_option("--set", opts->overrides,
                     "override a preset field: json.path=value (repeatable)");
@@ -84,7 +94,15 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
     cmd->add_option("--repeat", opts->repeat, "render N frames, report the median frame_ms");
     cmd->add_option("--backend", opts->backend,
                     "auto (GL on a hardware GPU, else CPU), cpu, or gl (software GL included)");
+    cmd->add_option("--gl-volume-format", opts->glVolumeFormat,
+                    "GL backend's volume texture: int16 (exact, default), snorm16, float32");
+    cmd->add_option("--gl-gradient-format", opts->glGradientFormat,
+                    "GL backend's gradient texture: int16 (exact, default), snorm16");
+    cmd->add_flag("--gl-hardware-filter", opts->glHardwareFilter,
+                  "GL backend: trilinear by the texture unit instead of the CPU's lerps");
     cmd->add_option("--threads", opts->threads, "limit the TBB worker threads (0: all cores)");
+    cmd->add_flag("--verbose", opts->verbose,
+                  "list every ITK/GDCM reader warning of the load, not one summary line");
     cmd->callback([opts, &exitCode]() { exitCode = runRender(*opts); });
 }
 
@@ -93,8 +111,8 @@ void addCompareCommand(CLI::App& app, int& exitCode) {
     CLI::App* cmd = app.add_subcommand(
         "compare",
         "Render two presets on one volume; write both, their difference and metrics.json");
-    cmd->add_option("a", opts->presetA, "preset A (JSON)")->required();
-    cmd->add_option("b", opts->presetB, "preset B (JSON)")->required();
+    cmd->add_option("a", opts->presetA, "preset A (name or JSON file)")->required();
+    cmd->add_option("b", opts->presetB, "preset B (name or JSON file)")->required();
     cmd->add_option("--volume", opts->volume,
                     "DICOM folder/file, .nrrd/.nhdr, .nii(.gz), .mha/.mhd or phantom[:WxHxD]")
         ->required();
@@ -109,6 +127,8 @@ void addCompareCommand(CLI::App& app, int& exitCode) {
         ->check(CLI::PositiveNumber);
     cmd->add_option("--threads", opts->threads, "limit the TBB worker threads (0: all cores)");
     cmd->add_option("--gain", opts->gain, "scale of the viewable difference image (diff.png)");
+    cmd->add_flag("--verbose", opts->verbose,
+                  "list every ITK/GDCM reader warning of the load, not one summary line");
     cmd->callback([opts, &exitCode]() { exitCode = runCompare(*opts); });
 }
 
@@ -147,7 +167,7 @@ void addBenchCommand(CLI::App& app, int& exitCode) {
     cmd->add_option("volumes", opts->volumes, "volume(s): file, DICOM folder or phantom[:WxHxD]")
         ->required();
     cmd->add_option("--presets", opts->presets,
-                    "preset JSON files (default: presets/liver-{boundary,dmip,iso,dvr}.json)")
+                    "preset names or JSON files (default: liver-{boundary,dmip,iso,dvr})")
         ->delimiter(',');
     cmd->add_option("--out", opts->out, "output directory (created)")->required();
     cmd->add_option("--size", opts->size, "image size WxH (default 512x512, --quick 256x256)");
@@ -161,6 +181,8 @@ void addBenchCommand(CLI::App& app, int& exitCode) {
     cmd->add_option("--doc", opts->doc, "also write the full report to this Markdown file");
     cmd->add_option("--stress-log", opts->stressLog,
                     "include the summary line of this `focal stress` output in the report");
+    cmd->add_flag("--verbose", opts->verbose,
+                  "list every ITK/GDCM reader warning of the load, not one summary line");
     cmd->callback([opts, &exitCode, cmd]() {
         std::string line = "focal bench";
         for (const std::string& v : opts->volumes) {
@@ -170,7 +192,7 @@ void addBenchCommand(CLI::App& app, int& exitCode) {
             if (opt->count() > 0 && !opt->get_positional() && opt->get_name() != "--help") {
                 const std::string name = opt->get_name();
                 line += " " + name;
-                if (name != "--quick" && name != "--no-convergence") {
+                if (name != "--quick" && name != "--no-convergence" && name != "--verbose") {
                     std::string joined;
                     for (const std::string& r : opt->results()) {
                         joined += (joined.empty() ? "" : ",") + r;

@@ -17,6 +17,7 @@
 #include "app/cli/cli_common.h"
 #include "app/cli/command_options.h"
 #include "app/core/compare.h"
+#include "app/core/preset_lookup.h"
 #include "io/image_io.h"
 #include "io/preset_io.h"
 #include "renderer/cpu/cpu_renderer.h"
@@ -97,7 +98,10 @@ io::Rgba8Image sideBySide(const Rendered& a, const Rendered& b, const Image& dif
 
 }  // namespace
 
-int runCompare(const CompareOptions& o) {
+int runCompare(const CompareOptions& given) {
+    CompareOptions o = given;  // preset names become the files they name
+    o.presetA = app::resolvePreset(given.presetA).string();
+    o.presetB = app::resolvePreset(given.presetB).string();
     std::optional<tbb::global_control> threads;
     if (o.threads > 0) {
         threads.emplace(tbb::global_control::max_allowed_parallelism,
@@ -132,6 +136,7 @@ int runCompare(const CompareOptions& o) {
     io::LoadOptions lo;
     lo.progress = terminalProgress();
     const VolumePtr volume = io::loadVolume(o.volume, lo);
+    printReaderWarnings(stderr, *volume, o.verbose, "focal: warning: ");
     // --labels (a file, or phantom) replaces both sessions' records; loaded once for both.
     std::vector<std::string> unused;  // the warnings are about records, which --labels replaces
     const VolumePtr labels =

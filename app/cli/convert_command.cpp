@@ -18,6 +18,7 @@ int runConvert(const ConvertOptions& o) {
     for (const std::string& w : v->info().warnings) {
         std::fprintf(stderr, "focal: warning: %s\n", w.c_str());
     }
+    printReaderWarnings(stderr, *v, o.verbose, "focal: warning: ");
     io::writeNrrd(*v, o.output);
     const ivec3 d = v->dims();
     std::printf("wrote %s: %d x %d x %d, %s\n", o.output.c_str(), d.x, d.y, d.z,

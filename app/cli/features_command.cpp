@@ -18,11 +18,18 @@
 namespace focal::cli {
 namespace {
 
-// "12.5" -> absolute value/mm; "p90" or "90%" -> percentile. Throws std::invalid_argument.
+// "12.5" -> absolute value/mm; "p90" or "90%" -> percentile; "auto" or "auto:K" -> K times the
+// estimated noise of |g| (K = 0 or absent: the default k). Throws std::invalid_argument.
 std::pair<TauMode, double> parseTau(const std::string& text) {
     std::string t = text;
     TauMode mode = TauMode::Absolute;
-    if (!t.empty() && (t.front() == 'p' || t.front() == 'P')) {
+    if (t == "auto") {
+        return {TauMode::Auto, 0.0};
+    }
+    if (t.rfind("auto:", 0) == 0) {
+        mode = TauMode::Auto;
+        t = t.substr(5);
+    } else if (!t.empty() && (t.front() == 'p' || t.front() == 'P')) {
         mode = TauMode::Percentile;
         t = t.substr(1);
     } else if (!t.empty() && t.back() == '%') {
@@ -39,7 +46,8 @@ std::pair<TauMode, double> parseTau(const std::string& text) {
     if (used != t.size() || t.empty() || !(value >= 0.0) ||
         (mode == TauMode::Percentile && value > 100.0)) {
         throw std::invalid_argument(
-            "--tau '" + text + "': expected a value/mm >= 0, or a percentile p0..p100 / 0..100%");
+            "--tau '" + text +
+            "': expected a value/mm >= 0, a percentile p0..p100 / 0..100%, or auto / auto:K");
     }
     return {mode, value};
 }
@@ -83,6 +91,7 @@ int runFeatures(const FeaturesOptions& o) {
     io::LoadOptions load;
     load.progress = terminalProgress();
     const VolumePtr v = io::loadVolume(o.input, load);
+    printReaderWarnings(stderr, *v, o.verbose, "focal: warning: ");
     const double loadMs = msSince(t0);
 
     FeatureVolumes::BuildTimings t;
@@ -127,6 +136,21 @@ int runFeatures(const FeaturesOptions& o) {
                 toString(s.gradientOperator), s.sigmaMm, static_cast<double>(f->tauAbsolute()),
                 v->info().valueUnit.c_str(), toString(s.tauMode), s.tau,
                 s.hysteresis ? "  hysteresis on" : "");
+    if (s.tauMode == TauMode::Auto) {
+        // What the automatic tau rests on, so that a surprising mask can be traced to its cause.
+        const double unit =
+            static_cast<double>(f->noiseSigma()) * static_cast<double>(f->noiseGain());
+        const double tau = static_cast<double>(f->tauAbsolute());
+        std::printf("noise: sigma_n %.4g %s, operator gain %.4g /mm: tau = %.3g x %.4g %s/mm",
+                    static_cast<double>(f->noiseSigma()), v->info().valueUnit.c_str(),
+                    static_cast<double>(f->noiseGain()), unit > 0.0 ? tau / unit : 0.0, unit,
+                    v->info().valueUnit.c_str());
+        if (s.hysteresis) {
+            std::printf(", low %.4g %s/mm", static_cast<double>(f->tauLowAbsolute()),
+                        v->info().valueUnit.c_str());
+        }
+        std::printf("\n");
+    }
     std::printf("epsilon: %.3g  max |g|: %.4g %s/mm\n", static_cast<double>(f->epsilon()),
                 static_cast<double>(f->maxMagnitude()), v->info().valueUnit.c_str());
     std::printf("boundary: %.2f %%  (%llu voxels)\n", 100.0 * f->boundaryFraction(),

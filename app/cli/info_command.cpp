@@ -168,6 +168,7 @@ int runInfo(const InfoOptions& o) {
     for (const std::string& w : info.warnings) {
         std::printf("  - %s\n", w.c_str());
     }
+    printReaderWarnings(stdout, *v, o.verbose, "reader:       ");
     const double volumeMiB = static_cast<double>(v->voxelCount()) *
                              (v->voxelType() == VoxelType::Int16 ? 2.0 : 4.0) / 1048576.0;
     std::printf("load time:    %.1f ms\n", loadMs);

@@ -15,6 +15,7 @@
 #include "app/cli/backend.h"
 #include "app/cli/cli_common.h"
 #include "app/cli/command_options.h"
+#include "app/core/preset_lookup.h"
 #include "app/core/preset_scene.h"
 #include "io/image_io.h"
 #include "io/preset_io.h"
@@ -43,7 +44,9 @@ void parseSize(const std::string& s, int& w, int& h) {
 
 }  // namespace
 
-int runRender(const RenderOptions& o) {
+int runRender(const RenderOptions& given) {
+    RenderOptions o = given;  // --preset NAME becomes the file it names, reported as such
+    o.preset = app::resolvePreset(given.preset).string();
     std::optional<tbb::global_control> threads;
     if (o.threads > 0) {
         threads.emplace(tbb::global_control::max_allowed_parallelism,
@@ -87,6 +90,7 @@ int runRender(const RenderOptions& o) {
     io::LoadOptions lo;
     lo.progress = terminalProgress();
     const VolumePtr volume = io::loadVolume(o.volume, lo);
+    printReaderWarnings(stderr, *volume, o.verbose, "focal: warning: ");
     // A workbench sidecar reproduces its screenshot only on the volume it was saved on.
     const std::string mismatch = sessionVolumeWarning(o.preset, p, o.volume, *volume);
     if (!mismatch.empty()) {
@@ -106,7 +110,8 @@ int runRender(const RenderOptions& o) {
     const double featuresMs = scene.featuresMs();
     const double bricksMs = scene.bricksMs();
 
-    const ChosenRenderer chosen = chooseRenderer(o.backend);
+    const ChosenRenderer chosen = chooseRenderer(
+        o.backend, GlTextureWords{o.glVolumeFormat, o.glGradientFormat, o.glHardwareFilter});
     if (!chosen.note.empty() && o.backend != "cpu") {
         std::fprintf(stderr, "focal: %s\n", chosen.note.c_str());
     }
@@ -142,6 +147,11 @@ int runRender(const RenderOptions& o) {
     js << "  \"reference\": " << (s.sampling.reference ? "true" : "false") << ",\n";
     js << "  \"backend\": " << jsonString(backend) << ",\n";
     js << "  \"gl_renderer\": " << jsonString(chosen.glDescription) << ",\n";
+    if (chosen.gl) {
+        js << "  \"gl_textures\": {\"volume\": " << jsonString(o.glVolumeFormat)
+           << ", \"gradient\": " << jsonString(o.glGradientFormat)
+           << ", \"hardware_filter\": " << (o.glHardwareFilter ? "true" : "false") << "},\n";
+    }
     js << "  \"width\": " << width << ",\n  \"height\": " << height << ",\n";
     js << "  \"step_mm\": " << jsonNumber(resolvedStepMm(s, volume->minSpacingMm())) << ",\n";
     js << "  \"frame_ms\": " << jsonNumber(median) << ",\n";

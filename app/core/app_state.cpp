@@ -12,6 +12,8 @@ namespace focal::app {
 void installVolume(AppState& state, LoadedVolume loaded) {
     state.data = std::move(loaded);
     state.labelRequest.reset();  // a session's label file was asked for the previous volume
+    state.measurements.clear();  // world points of the previous volume
+    state.ruler.firstMm.reset();
     const Volume& volume = *state.data.volume;
     state.edit.window = defaultWindow(volume, state.data.histogram);
     for (SliceView v : kSliceViews) {

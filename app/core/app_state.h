@@ -10,6 +10,7 @@
 #include <utility>
 #include <vector>
 
+#include "app/core/measurement.h"
 #include "app/core/orbit_controller.h"
 #include "app/core/render_service.h"
 #include "app/core/slice_view_math.h"
@@ -70,6 +71,9 @@ struct UiFlags {
     float uiScale = 1.0f;
     bool overlays = true;  // box, focal outline, cursor, triad and text over the 3D view
     RenderBackend renderBackend = RenderBackend::Auto;  // View panel: who draws the 3D view
+    // View panel: adaptive quality while dragging (adaptive_quality.h) and the frame rate it holds.
+    bool adaptiveQuality = true;
+    int targetFps = 30;        // 5-240 frames/s
     int focalHandleDrag = -1;  // 3D view: the resize handle being dragged (focalHandlePoints)
     // Screen rectangles (x, y, w, h in points) of named widgets drawn this frame, written to a
     // screenshot's layout file so that real-input tests know where to click.
@@ -87,6 +91,10 @@ struct AppState {
     std::vector<std::string> messages;     // status lines, newest last
     std::uint64_t sceneVersion = 0;        // bumped on every edit of edit.scene (re-render)
     std::optional<LabelFileRequest> labelRequest;  // consumed by the workbench's label loader
+    // The Measurements panel's rulers (world mm of the current volume; a new volume clears them)
+    // and the ruler being placed.
+    std::vector<Measurement> measurements;
+    RulerPlacement ruler;
 
     static constexpr std::size_t kMaxRecent = 8;
     bool hasVolume() const { return data.volume != nullptr; }

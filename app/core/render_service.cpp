@@ -1,7 +1,7 @@
-// RenderService: one worker thread; features (from a FeatureCache) and bricks rebuilt only when
-// their inputs change; coarse levels use w/f x h/f (METHOD §1); a focal-only change shows a coarse
-// preview of the footprints, then recasts them into a copy of the kept float image, so abandoning
-// a recast for a newer request leaves the kept image and its request exact.
+// RenderService: one worker thread; features (a FeatureCache, or the GPU's on the GL backend) and
+// bricks rebuilt only when their inputs change; coarse levels use w/f x h/f (METHOD §1); a
+// focal-only change shows a coarse preview of the footprints, then recasts them into a copy of the
+// kept float image, so abandoning a recast for a newer request leaves the kept image exact.
 #include "app/core/render_service.h"
 
 #include <sys/resource.h>
@@ -12,8 +12,14 @@
 #include <chrono>
 #include <cstdio>
 #include <functional>
+#include <optional>
+#include <string>
+#include <tuple>
+#include <vector>
 
+#include "app/core/adaptive_quality.h"
 #include "app/core/change_set.h"
+#include "app/core/gl_self_test.h"
 #include "renderer/core/image.h"
 #include "renderer/cpu/cpu_renderer.h"
 #ifdef FOCAL_HAVE_GL
@@ -137,14 +143,21 @@ const char* toString(RenderBackend b) {
 namespace {
 
 // The worker thread's GL backend: its own headless context (GL contexts belong to one thread),
-// made on the first request that asks for GL; `note` says why GL is not used.
+// made on the first request that asks for GL; `note` says why GL is not used. The first ray
+// caster made is held to the CPU by runSelfTest; a failure keeps GL off for the service's life.
 struct WorkerGl {
 #ifdef FOCAL_HAVE_GL
     std::unique_ptr<gl::GlContext> context;
     std::unique_ptr<gl::GlRenderer> renderer;
+    std::unique_ptr<gl::GlFeatureBuilder> featureBuilder;
+    std::shared_ptr<const FeatureVolumes::Magnitude> magnitude;  // the builder's |g| read back
+    int magnitudeBuild = -1;  // featureBuilder's gradientBuilds() when `magnitude` was read
 #endif
     bool tried = false;
     bool software = false;
+    bool selfTestFailed = false;
+    bool featuresFailed = false;  // the feature passes did not compile: the CPU builds features
+    bool renewed = false;  // the context was made anew: features derived from the old one are gone
     std::string note;
 
     // The GL renderer for this request, or null (then `note` is the reason). The context is made
@@ -155,6 +168,18 @@ struct WorkerGl {
             return nullptr;
         }
 #ifdef FOCAL_HAVE_GL
+        if (renderer != nullptr && renderer->contextLost()) {
+            // After a GPU reset the context is unusable: make a new one (and test it again).
+            std::fprintf(stderr, "focal: %s; making a new GL context\n",
+                         renderer->lastBackend().c_str());
+            featureBuilder.reset();
+            magnitude.reset();
+            magnitudeBuild = -1;
+            renderer.reset();
+            context.reset();
+            tried = false;
+            renewed = true;
+        }
         if (!tried) {
             tried = true;
             try {
@@ -164,7 +189,7 @@ struct WorkerGl {
                 note = e.what();
             }
         }
-        if (context == nullptr) {
+        if (context == nullptr || selfTestFailed) {
             return nullptr;
         }
         if (b == RenderBackend::Auto && software) {
@@ -179,6 +204,22 @@ struct WorkerGl {
                 context.reset();
                 return nullptr;
             }
+            std::optional<std::string> failure;
+            try {
+                failure = runSelfTest(*renderer);
+                if (!failure && renderer->lastBackend() != "gl") {
+                    failure = "GL self-test drawn by the CPU: " + renderer->lastBackend();
+                }
+            } catch (const std::exception& e) {
+                failure = std::string("GL self-test failed: ") + e.what();
+            }
+            if (failure) {
+                std::fprintf(stderr, "focal: %s; the 3D view draws on the CPU\n", failure->c_str());
+                note = *failure;
+                selfTestFailed = true;
+                renderer.reset();
+                return nullptr;
+            }
         }
         return renderer.get();
 #else
@@ -186,6 +227,105 @@ struct WorkerGl {
         return nullptr;
 #endif
     }
+
+    // True when the GL renderer draws these settings itself (no CPU fall-back inside it).
+    bool drawsOnGpu(const RenderInputs& inputs, const RenderSettings& settings) const {
+#ifdef FOCAL_HAVE_GL
+        return renderer != nullptr && !renderer->unsupported(inputs, settings);
+#else
+        (void)inputs;
+        (void)settings;
+        return false;
+#endif
+    }
+
+    // Whether the GPU builds this request's features: GL draws it, it reads the gradient (a mode
+    // without one must not see the GPU's gradient texture: the shader would shade with it), and
+    // the builder takes the volume and settings (GlFeatureBuilder::unsupported).
+    bool buildsFeatures(const RenderInputs& probe, const RenderSettings& settings,
+                        const FeatureSettings& features, const FeatureRequest& need) {
+#ifdef FOCAL_HAVE_GL
+        if (!need.gradient || featuresFailed || !drawsOnGpu(probe, settings) ||
+            !gl::GlFeatureBuilder::unsupported(*probe.volume, features).empty()) {
+            return false;
+        }
+        if (featureBuilder == nullptr) {
+            try {
+                featureBuilder = std::make_unique<gl::GlFeatureBuilder>(*context);
+            } catch (const gl::GlError& e) {
+                std::fprintf(stderr, "focal: GPU features: %s; the CPU builds them\n", e.what());
+                featuresFailed = true;
+                return false;
+            }
+        }
+        return true;
+#else
+        (void)probe;
+        (void)settings;
+        (void)features;
+        (void)need;
+        return false;
+#endif
+    }
+
+    // Builds the features on the GPU (only what changed: a tau change reruns the mask pass) and
+    // returns the CPU-side view of the read-back |g| and mask (no gradient vectors) that the brick
+    // grid needs. The mask part only when `need.mask`, as FeatureCache::get gives it.
+    FeatureVolumesPtr buildOnGpu(const Volume& volume, const FeatureSettings& settings,
+                                 const FeatureRequest& need) {
+#ifdef FOCAL_HAVE_GL
+        gl::GlFeatureBuilder& b = *featureBuilder;
+        b.build(volume, settings);
+        if (magnitude == nullptr || magnitudeBuild != b.gradientBuilds()) {
+            auto m = std::make_shared<FeatureVolumes::Magnitude>();
+            m->values = b.magnitude();
+            for (float v : m->values) {
+                m->maxValue = std::max(m->maxValue, v);
+            }
+            m->epsilon = b.epsilon();
+            magnitude = std::move(m);
+            magnitudeBuild = b.gradientBuilds();
+        }
+        std::shared_ptr<FeatureVolumes::Mask> mask;
+        if (need.mask) {
+            mask = std::make_shared<FeatureVolumes::Mask>();
+            mask->values = b.mask();
+            mask->tauAbsolute = b.tauAbsolute();
+            mask->tauLowAbsolute = b.tauLowAbsolute();
+            mask->noiseSigma = b.noiseSigma();
+            mask->noiseGain = b.noiseGain();
+            mask->boundaryVoxels = static_cast<std::uint64_t>(
+                std::count(mask->values.begin(), mask->values.end(), std::uint8_t{1}));
+        }
+        return std::make_shared<const FeatureVolumes>(volume, settings, magnitude, nullptr,
+                                                      std::move(mask));
+#else
+        (void)volume;
+        (void)settings;
+        (void)need;
+        return nullptr;
+#endif
+    }
+
+    int gradientBuilds() const {
+#ifdef FOCAL_HAVE_GL
+        return featureBuilder != nullptr ? featureBuilder->gradientBuilds() : 0;
+#else
+        return 0;
+#endif
+    }
+
+    // Makes the ray caster read the GPU-built features (on) or RenderInputs::features (off).
+    void useGpuFeatures(bool on) {
+#ifdef FOCAL_HAVE_GL
+        if (renderer != nullptr) {
+            renderer->setGpuFeatures(on ? featureBuilder.get() : nullptr);
+        }
+#else
+        (void)on;
+#endif
+    }
+
     std::string lastBackend() const {
 #ifdef FOCAL_HAVE_GL
         if (renderer != nullptr) {
@@ -193,6 +333,14 @@ struct WorkerGl {
         }
 #endif
         return "cpu";
+    }
+    std::string description() const {
+#ifdef FOCAL_HAVE_GL
+        if (context != nullptr) {
+            return context->describe();
+        }
+#endif
+        return "";
     }
 };
 
@@ -209,6 +357,11 @@ void RenderService::loop() {
     FeatureSettings cachedSettings;
     FeatureRequest cachedRequest;
     int cachedBrickSize = -1;
+    bool cachedOnGpu = false;  // `features` is the GPU builder's read-back (no gradient vectors)
+    // Measured time per ray of each backend (adaptive quality), kept for one volume and mode.
+    RayTimeEstimate cpuTime, glTime;
+    const Volume* timedVolume = nullptr;
+    std::tuple<ContextMode, FocalMode, bool> timedMode{};
     std::shared_ptr<const FeatureVolumes> features;
     BrickGrid bricks;
     // The last full-quality image and the request it shows exactly (none after a failure).
@@ -246,10 +399,21 @@ void RenderService::loop() {
             const FeatureRequest need = requiredFeatures(req.scene.settings);
             const int brickSize = req.scene.settings.skip.brickSize;
             const bool needAny = need.gradient || need.mask;
+            Renderer* gpu = workerGl.forRequest(req.backend);
+            if (workerGl.renewed) {
+                workerGl.renewed = false;
+                haveDerived = false;  // they may hold the lost context's read-back features
+            }
+            RenderInputs probe;
+            probe.volume = req.volume.get();
+            probe.camera = &req.camera;
+            const bool gpuFeatures =
+                gpu != nullptr &&
+                workerGl.buildsFeatures(probe, req.scene.settings, req.scene.features, need);
             if (!haveDerived || req.volume != cachedVolume ||
                 !(req.scene.features == cachedSettings) ||
                 need.gradient != cachedRequest.gradient || need.mask != cachedRequest.mask ||
-                brickSize != cachedBrickSize) {
+                brickSize != cachedBrickSize || gpuFeatures != cachedOnGpu) {
                 const auto t0 = std::chrono::steady_clock::now();
                 // The old parts go first: the cache keeps what a later request may reuse.
                 haveDerived = false;
@@ -262,7 +426,14 @@ void RenderService::loop() {
                     m_status = line;
                     return !superseded();
                 };
-                if (needAny) {
+                if (gpuFeatures) {
+                    {
+                        std::lock_guard<std::mutex> lock(m_mutex);
+                        m_status = "features (GPU)";
+                    }
+                    features = workerGl.buildOnGpu(*req.volume, req.scene.features, need);
+                    m_gpuGradientBuilds = workerGl.gradientBuilds();
+                } else if (needAny) {
                     features = m_features->get(req.volume, req.scene.features, need, progress);
                 }
                 bricks = BrickGrid::build(*req.volume, features.get(), brickSize, progress);
@@ -271,6 +442,7 @@ void RenderService::loop() {
                 cachedSettings = req.scene.features;
                 cachedRequest = need;
                 cachedBrickSize = brickSize;
+                cachedOnGpu = gpuFeatures;
                 featureMs =
                     std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
                         .count();
@@ -285,7 +457,7 @@ void RenderService::loop() {
             inputs.focalTf = &req.scene.focalTf;
             inputs.focalShape = &req.scene.focal;
             inputs.cancelled = &abandon;
-            Renderer* gpu = workerGl.forRequest(req.backend);
+            workerGl.useGpuFeatures(gpuFeatures);
             const std::string cpuBackend =
                 req.backend == RenderBackend::Cpu ? "cpu" : "cpu (" + workerGl.note + ")";
             const ChangeSet change =
@@ -354,7 +526,28 @@ void RenderService::loop() {
                 continue;
             }
             lastFull.reset();
-            for (int level : progressiveLevels(req.width, req.height)) {
+            // The time-per-ray estimates describe one volume and mode (a mode changes the cost of a
+            // ray by up to 100 times, docs/BENCHMARKS.md).
+            const std::tuple<ContextMode, FocalMode, bool> mode{req.scene.settings.context.mode,
+                                                                req.scene.settings.focal.mode,
+                                                                req.scene.settings.focal.enabled};
+            if (req.volume.get() != timedVolume || mode != timedMode) {
+                cpuTime.reset();
+                glTime.reset();
+                timedVolume = req.volume.get();
+                timedMode = mode;
+            }
+            const bool onGpu = gpu != nullptr && workerGl.drawsOnGpu(inputs, req.scene.settings);
+            const double msPerRay = onGpu ? glTime.msPerRay() : cpuTime.msPerRay();
+            std::vector<int> levels;
+            if (!(req.targetFrameMs > 0.0)) {
+                levels = progressiveLevels(req.width, req.height);
+            } else if (req.interacting) {
+                levels = {interactiveLevel(msPerRay, req.width, req.height, req.targetFrameMs)};
+            } else {
+                levels = settleLevels(onGpu, msPerRay, req.width, req.height, req.targetFrameMs);
+            }
+            for (int level : levels) {
                 if (superseded()) {
                     break;  // a newer request supersedes this one
                 }
@@ -366,11 +559,21 @@ void RenderService::loop() {
                 Image image(req.width / level, req.height / level);
                 RenderedFrame frame;
                 RenderInputs levelInputs = inputs;
+                bool drewOnGl = false;
                 if (gpu != nullptr) {
                     // Whole GL frames: the CPU's block cache and recast are not kept for them.
                     gpu->render(levelInputs, req.scene.settings, PixelRegion::whole(), image,
                                 frame.stats);
                     frame.backend = workerGl.lastBackend();
+                    drewOnGl = frame.backend == "gl";
+                    if (!drewOnGl && gpuFeatures && !superseded()) {
+                        // GlRenderer's CPU fall-back drew without gradient vectors (the GPU kept
+                        // them): draw again with the CPU's own features.
+                        const FeatureVolumesPtr cpuFeatures =
+                            m_features->get(req.volume, req.scene.features, need);
+                        levelInputs.features = cpuFeatures.get();
+                        renderer.render(levelInputs, req.scene.settings, image, frame.stats);
+                    }
                 } else {
                     levelInputs.contextCache = level == 1 ? &contextBlocks : nullptr;
                     renderer.render(levelInputs, req.scene.settings, image, frame.stats);
@@ -383,9 +586,16 @@ void RenderService::loop() {
                     }
                     break;
                 }
+                (drewOnGl ? glTime : cpuTime)
+                    .add(frame.stats.frameMs, raysAtLevel(req.width, req.height, level));
                 setPicture(frame, image, req.background, level, serial);
                 frame.featureMs = featureMs;
                 featureMs = 0.0;
+                frame.interacting = req.interacting && req.targetFrameMs > 0.0;
+                frame.gpuFeatures = drewOnGl && gpuFeatures;
+                if (drewOnGl) {
+                    frame.glRenderer = workerGl.description();
+                }
                 if (level == 1 && gpu == nullptr) {
                     lastImage = std::move(image);
                     lastFull = req;

@@ -1,7 +1,7 @@
-// RenderService: renders the 3D view off the UI thread, progressively (1/4, 1/2, full), with the
-// features (FeatureCache) and bricks the settings need; a focal-only change recasts only the focal
-// pixels of the kept full-quality image (METHOD §7, change_set.h). A newer request makes the work
-// in progress stop at its next check (a feature pass's 1/64, a tile) and starts at once.
+// RenderService: renders the 3D view off the UI thread, progressively (1/4, 1/2, full) or at one
+// adaptive level while the user interacts (adaptive_quality.h), with the features and bricks the
+// settings need; a focal-only change recasts only the focal pixels of the kept full-quality image
+// (METHOD §7, change_set.h). A newer request makes the work in progress stop at its next check.
 #pragma once
 
 #include <atomic>
@@ -58,13 +58,19 @@ struct RenderRequest {
     int height = 0;
     vec3 background{0.0f};
     RenderBackend backend = RenderBackend::Auto;
+    // Adaptive quality (adaptive_quality.h): the frame time to hold while the user interacts, in
+    // ms; 0 turns it off (every request renders progressiveLevels).
+    double targetFrameMs = 0.0;
+    // The user is dragging (the 3D view, a slider, a TF point): with targetFrameMs, one level, the
+    // finest predicted to fit. The request after the drag, without it, gives the full frame.
+    bool interacting = false;
 };
 
 struct RenderedFrame {
     std::vector<std::uint8_t> rgba;  // width x height RGBA8, row 0 at the top
     int width = 0;
     int height = 0;
-    int downscale = 1;  // 4, 2 or 1 (full quality)
+    int downscale = 1;  // progressiveLevels' or kAdaptiveLevels' (1: full quality)
     std::uint64_t serial = 0;
     FrameStats stats;
     double featureMs = 0.0;  // features + bricks built for this frame (0 when cached)
@@ -73,6 +79,10 @@ struct RenderedFrame {
     bool incremental = false;
     // What drew it: "cpu", "gl" or "cpu (...)" with the reason GL was not used when it was asked.
     std::string backend = "cpu";
+    // The GL renderer, vendor and version (GlContext::describe) when GL drew the frame, else "".
+    std::string glRenderer;
+    bool interacting = false;  // one adaptive level of an interaction (RenderRequest::interacting)
+    bool gpuFeatures = false;  // its gradient and mask were built on the GPU (GlFeatureBuilder)
 };
 
 class RenderService {
@@ -105,6 +115,9 @@ public:
         double latencyMs = 0.0;
     };
     StartRecord lastStart() const;
+    // How many times the worker's GPU feature builder ran the gradient pass (0 before GL features
+    // were first built): a tau or hysteresis change must not add one.
+    int gpuGradientBuilds() const { return m_gpuGradientBuilds.load(); }
 
 private:
     void loop();
@@ -123,6 +136,7 @@ private:
     std::atomic<bool> m_busy{false};
     std::atomic<bool> m_stop{false};
     std::atomic<bool> m_newRequest{false};
+    std::atomic<int> m_gpuGradientBuilds{0};
     std::shared_ptr<FeatureCache> m_features;
     // Last: members are built in declaration order, and the worker reads all of the above.
     std::thread m_thread;

@@ -39,6 +39,8 @@ const char* toString(ScriptOp op) {
             return "compare";
         case ScriptOp::WaitFor:
             return "wait-for";
+        case ScriptOp::RulerPoint:
+            return "ruler-point";
     }
     return "frames";
 }
@@ -138,14 +140,15 @@ std::vector<ScriptStep> parseScript(std::string_view text, const std::string& na
             step.op = ScriptOp::Slice;
             step.view = p.view(1);
             step.count = p.integer(2);
-        } else if (cmd == "click-slice") {
-            p.expectWords(4, "click-slice VIEW U V");
-            step.op = ScriptOp::ClickSlice;
+        } else if (cmd == "click-slice" || cmd == "ruler-point") {
+            p.expectWords(4,
+                          cmd == "click-slice" ? "click-slice VIEW U V" : "ruler-point VIEW U V");
+            step.op = cmd == "click-slice" ? ScriptOp::ClickSlice : ScriptOp::RulerPoint;
             step.view = p.view(1);
             step.a = p.number(2);
             step.b = p.number(3);
             if (step.a < 0.0 || step.a > 1.0 || step.b < 0.0 || step.b > 1.0) {
-                p.fail("click-slice U and V are fractions of the image, in [0, 1]");
+                p.fail(cmd + " U and V are fractions of the image, in [0, 1]");
             }
         } else if (cmd == "place-focal-at-cursor") {
             p.expectWords(1, "place-focal-at-cursor");
@@ -200,7 +203,7 @@ std::vector<ScriptStep> parseScript(std::string_view text, const std::string& na
             p.fail("unknown step `" + cmd +
                    "` (load, set, slice, click-slice, place-focal-at-cursor, move-focal, "
                    "context-off, screenshot, frames, export, turntable, load-preset, compare, "
-                   "wait-for)");
+                   "wait-for, ruler-point)");
         }
         steps.push_back(std::move(step));
     }

@@ -1,7 +1,8 @@
 // Workbench scripts (`focal --script FILE`, docs/GUI.md): one step per line, '#' comments.
 // Steps: load PATH | set KEY VALUE | slice VIEW K | click-slice VIEW U V | place-focal-at-cursor |
 // move-focal DX DY | context-off | screenshot PNG | frames N | export PNG | turntable N DIR |
-// load-preset FILE | compare B.json OUT_PREFIX | wait-for FILE. U, V in [0,1] of the view's image.
+// load-preset FILE | compare B.json OUT_PREFIX | wait-for FILE | ruler-point VIEW U V (two make a
+// ruler of the Measurements panel). U, V in [0,1] of the view's image.
 #pragma once
 
 #include <stdexcept>
@@ -28,6 +29,7 @@ enum class ScriptOp {
     LoadPreset,          // text = preset or session JSON
     Compare,  // text = B preset, key = prefix: A/B view, PREFIX-{a,b}.session.json, metrics
     WaitFor,  // text = a file; frames run (input is processed) until it exists (real-input tests)
+    RulerPoint,  // view, a = u, b = v: a ruler point on the view's slice, as a click in ruler mode
 };
 const char* toString(ScriptOp op);
 

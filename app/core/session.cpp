@@ -44,8 +44,17 @@ io::Preset sessionPreset(const AppState& state, int widthPx, int heightPx, const
         info.volumeSpacingMm = v.spacingMm();
     }
     info.labels = sessionLabels(state);
+    info.measurements = state.measurements;
     p.session = info;
     return p;
+}
+
+io::SessionInfo::Render sessionRender(RenderBackend asked, const std::string& drawnBy,
+                                      const std::string& glRenderer) {
+    io::SessionInfo::Render r;
+    r.backend = toString(asked);
+    r.drawnBy = glRenderer.empty() ? drawnBy : drawnBy + " (" + glRenderer + ")";
+    return r;
 }
 
 io::SessionLabels sessionLabels(const AppState& state) {
@@ -171,6 +180,10 @@ std::vector<std::string> applyPreset(AppState& state, const io::Preset& preset,
     const std::string mismatch = io::checkSessionVolume(preset, volume);
     if (!mismatch.empty()) {
         warnings.push_back(mismatch);
+    }
+    if (preset.session) {  // a session brings its rulers (none in older sidecars); a preset keeps
+        state.measurements = preset.session->measurements;
+        state.ruler.firstMm.reset();
     }
     ++state.sceneVersion;
     return warnings;

@@ -21,6 +21,11 @@ std::string programVersion();
 // volume: sessionLabels). Never the volume's path or name.
 io::Preset sessionPreset(const AppState& state, int widthPx, int heightPx, const vec3& background);
 
+// The sidecar's session.render record (docs/GL.md): the renderer asked for and what drew the frame,
+// `drawnBy` (RenderedFrame::backend) followed by its GL renderer string in brackets when GL drew.
+io::SessionInfo::Render sessionRender(RenderBackend asked, const std::string& drawnBy,
+                                      const std::string& glRenderer);
+
 // The label volume the 3D view renders with, as session.label_volume records it: none; "phantom"
 // for the built-in phantom's own labels (rebuilt from the volume, so no file); or the label file's
 // absolute path and content hash. The label file's path is the one path a sidecar holds: without

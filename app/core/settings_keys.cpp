@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "app/core/window_presets.h"
+#include "io/nearest_name.h"
 
 namespace focal::app {
 
@@ -39,8 +40,11 @@ bool parseBool(const std::string& text, bool& out) {
 }  // namespace
 
 std::vector<std::string> settingKeys() {
-    return {"window",     "window.width", "window.level", "camera.view",    "camera.projection",
-            "camera.yaw", "camera.pitch", "camera.zoom",  "ui.presentation"};
+    return {
+        "window",       "window.width", "window.level",    "camera.view",     "camera.projection",
+        "camera.yaw",   "camera.pitch", "camera.zoom",     "ui.presentation", "ui.overlays",
+        "context.mode", "focal.mode",   "focal.shape",     "focal.size_mm",   "focal.enabled",
+        "focal.tf",     "context.tf",   "sampling.step_mm"};
 }
 
 std::string applySetting(AppState& state, const std::string& key, const std::string& value) {
@@ -194,7 +198,8 @@ std::string applySetting(AppState& state, const std::string& key, const std::str
     for (const std::string& k : settingKeys()) {
         keys += (keys.empty() ? "" : ", ") + k;
     }
-    return "unknown setting `" + key + "` (known: " + keys + ")";
+    return "unknown setting `" + key + "`" + io::didYouMean(key, settingKeys()) +
+           " (known: " + keys + ")";
 }
 
 }  // namespace focal::app

@@ -147,6 +147,18 @@ void drawVolumeFacts(const AppState& state) {
         ImGui::TextWrapped("warning: %s", w.c_str());
         ImGui::PopStyleColor();
     }
+    if (!info.readerWarnings.empty()) {
+        char title[64];
+        std::snprintf(title, sizeof title, "%zu different reader warnings###readerWarnings",
+                      info.readerWarnings.size());
+        if (ImGui::TreeNode(title)) {
+            itemTooltip("What ITK and GDCM printed while loading (count, message); docs/IO.md.");
+            for (const ReaderWarning& w : info.readerWarnings) {
+                ImGui::TextWrapped("%" PRIu64 "x %s", w.count, w.text.c_str());
+            }
+            ImGui::TreePop();
+        }
+    }
 }
 
 // The optional label volume, in a tree node closed by default (one line, so the

@@ -16,6 +16,7 @@ namespace focal::app {
 inline constexpr ImU32 kCursorColour = IM_COL32(255, 220, 0, 255);
 inline constexpr ImU32 kLabelColour = IM_COL32(120, 200, 255, 255);
 inline constexpr ImU32 kFocalColour = IM_COL32(255, 80, 200, 255);
+inline constexpr ImU32 kRulerColour = IM_COL32(90, 255, 170, 255);
 // Linear RGB behind the 3D view's premultiplied image (also the sidecar's image.background).
 inline const vec3 kViewBackground{0.03f, 0.03f, 0.05f};
 

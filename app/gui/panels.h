@@ -3,6 +3,8 @@
 // (docs/GUI.md). METHOD sections are named in each control's tooltip.
 #pragma once
 
+#include <imgui.h>
+
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -91,6 +93,11 @@ struct AbPanelState {
     bool requested = false;  // set by the panel: render the comparison now
 };
 void drawAbPanel(AppState& state, AbPanelState& ui);
+
+// Rulers: the placing toggle and the list (name, length, points in mm, delete), docs/GUI.md.
+bool drawMeasurementsPanel(AppState& state);
+// A ruler's line from a to b (screen points) with its label beside the midpoint.
+void drawRulerOverlay(ImDrawList* draw, ImVec2 a, ImVec2 b, const char* label, float uiScale);
 
 // Keyboard shortcuts and mouse gestures.
 void drawHelpWindow(AppState& state);

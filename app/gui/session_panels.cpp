@@ -11,6 +11,7 @@
 #include "app/gui/panels.h"
 #include "io/io_error.h"
 #include "io/preset_io.h"
+#include "renderer/features/noise_estimate.h"
 
 namespace focal::app {
 
@@ -18,6 +19,21 @@ namespace {
 
 bool isPaperFigure(const std::filesystem::path& p) {
     return p.filename().string().rfind("paper-fig", 0) == 0;
+}
+
+// The automatic tau of the current volume and settings, as the feature build computes it (the
+// same function): worked out again only when they change, since the noise estimate reads the
+// whole volume (tens of ms on a CT), not every frame.
+const AutoTau& shownAutoTau(const VolumePtr& volume, const FeatureSettings& f) {
+    static VolumePtr forVolume;
+    static FeatureSettings forSettings;
+    static AutoTau value;
+    if (volume != forVolume || !(f == forSettings)) {
+        forVolume = volume;
+        forSettings = f;
+        value = volume ? autoTau(*volume, f) : AutoTau{};
+    }
+    return value;
 }
 
 }  // namespace
@@ -32,15 +48,29 @@ bool drawFeaturesPanel(AppState& state) {
                                  nullptr, "%.2f");
     f.sigmaMm = std::clamp(f.sigmaMm, 0.0, 100.0);
     itemTooltip("Gaussian pre-smoothing scale in mm; 0 = off (METHOD §2).");
-    changed |= enumCombo("tau mode", f.tauMode, {TauMode::Absolute, TauMode::Percentile});
-    itemTooltip("tau as value/mm (absolute) or a percentile of |g| (METHOD §2).");
+    changed |=
+        enumCombo("tau mode", f.tauMode, {TauMode::Absolute, TauMode::Percentile, TauMode::Auto});
+    itemTooltip(
+        "tau as value/mm (absolute), a percentile of |g|, or (auto) k times the estimated noise "
+        "of |g|: tau = k * sigma_n * operator gain (METHOD §2, docs/FEATURES.md).");
     const double tauMax = f.tauMode == TauMode::Percentile ? 100.0 : 1.0e6;
     changed |=
         ImGui::DragScalar("tau", ImGuiDataType_Double, &f.tau, 0.5f, nullptr, nullptr, "%.2f");
     f.tau = std::clamp(f.tau, 0.0, tauMax);
     itemTooltip(
-        "Boundary threshold on |g|: HU/mm or percentile; 0 reproduces the paper "
-        "(METHOD §2 mask).");
+        "Boundary threshold on |g|: HU/mm, a percentile, or (auto) k, 0 = the default k; 0 "
+        "absolute reproduces the paper (METHOD §2 mask).");
+    if (f.tauMode == TauMode::Auto && state.data.volume) {
+        const AutoTau& a = shownAutoTau(state.data.volume, f);
+        const char* unit = state.data.volume->info().valueUnit.c_str();
+        ImGui::Text("noise %.3g %s -> tau %.3g %s/mm", a.noise.sigma, unit, a.tauHigh, unit);
+        itemTooltip(
+            "sigma_n: the estimated image noise (in-plane voxel pairs >= 3 mm apart, soft "
+            "tissue); tau = k * sigma_n * the operator's noise gain at this sigma and spacing.");
+        if (f.hysteresis) {
+            ImGui::Text("tau low %.3g %s/mm", a.tauLow, unit);
+        }
+    }
     changed |= ImGui::Checkbox("hysteresis", &f.hysteresis);
     itemTooltip("Two thresholds: voxels above tau_low connected to ones above tau (METHOD §2).");
     if (f.hysteresis) {
@@ -88,6 +118,7 @@ std::string loadPresetFile(AppState& state, const std::filesystem::path& path, d
         warnings.clear();
         for (const std::string& x : w) {
             warnings += (warnings.empty() ? "" : "\n") + x;
+            addMessage(state, "warning: " + x);  // the status line and its log
         }
         return "";
     } catch (const std::exception& e) {

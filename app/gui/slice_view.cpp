@@ -9,8 +9,10 @@
 #include <cmath>
 #include <cstdio>
 
+#include "app/core/measurement.h"
 #include "app/core/slice_overlay.h"
 #include "app/gui/imgui_helpers.h"
+#include "app/gui/panels.h"
 
 namespace focal::app {
 
@@ -77,7 +79,12 @@ bool drawSliceView(AppState& state, SliceView view, SliceTexture& texture, ViewR
     SliceLayout layout = fitSlice(axes, panel, vs.zoom, vs.panPx);
     if (ImGui::IsItemActive()) {
         const dvec2 mouse(io.MousePos.x, io.MousePos.y);
-        if (ImGui::IsMouseDown(ImGuiMouseButton_Left)) {
+        if (state.ruler.active && ImGui::IsMouseClicked(ImGuiMouseButton_Left)) {
+            placeRulerPoint(state.ruler, state.measurements,
+                            worldFromScreen(volume, axes, layout, vs.slice, mouse));
+        } else if (state.ruler.active && ImGui::IsMouseDown(ImGuiMouseButton_Left)) {
+            // Placing a ruler: the press is the point, not a cursor drag.
+        } else if (ImGui::IsMouseDown(ImGuiMouseButton_Left)) {
             setCursor(state, worldFromScreen(volume, axes, layout, vs.slice, mouse));
             changed = true;
         } else if (ImGui::IsMouseDown(ImGuiMouseButton_Right)) {
@@ -108,6 +115,29 @@ bool drawSliceView(AppState& state, SliceView view, SliceTexture& texture, ViewR
     draw->AddLine(ImVec2(cp.x + gap, cp.y), ImVec2(end.x, cp.y), cursorColour);
     draw->AddLine(ImVec2(cp.x, origin.y), ImVec2(cp.x, cp.y - gap), cursorColour);
     draw->AddLine(ImVec2(cp.x, cp.y + gap), ImVec2(cp.x, end.y), cursorColour);
+
+    // Rulers whose two points lie on this slice, with their length; the pending first point.
+    const float ui = state.ui.uiScale;
+    for (const Measurement& m : state.measurements) {
+        if (sliceContaining(volume, axes, m.aMm) == vs.slice &&
+            sliceContaining(volume, axes, m.bMm) == vs.slice) {
+            const std::string label = m.name + "  " + lengthLabel(lengthMm(m));
+            drawRulerOverlay(draw, toIm(screenFromWorld(volume, axes, layout, m.aMm)),
+                             toIm(screenFromWorld(volume, axes, layout, m.bMm)), label.c_str(), ui);
+        }
+    }
+    if (state.ruler.active && state.ruler.firstMm &&
+        sliceContaining(volume, axes, *state.ruler.firstMm) == vs.slice) {
+        const ImVec2 a = toIm(screenFromWorld(volume, axes, layout, *state.ruler.firstMm));
+        if (ImGui::IsItemHovered()) {
+            const dvec3 b = worldFromScreen(volume, axes, layout, vs.slice,
+                                            dvec2(io.MousePos.x, io.MousePos.y));
+            drawRulerOverlay(draw, a, io.MousePos,
+                             lengthLabel(glm::distance(*state.ruler.firstMm, b)).c_str(), ui);
+        } else {
+            draw->AddCircleFilled(a, 3.0f * ui, kRulerColour);
+        }
+    }
 
     // Orientation labels at the edge midpoints (radiological convention, see docs/GUI.md).
     const auto labels = orientationLabels(volume.geometry(), view);

@@ -28,6 +28,7 @@ struct ViewReport {
     ScreenRect image;
     dvec2 cursorPx{0.0};
     ScreenRect focalBounds{0, 0, 0, 0};  // 3D view: the focal shape's screen bound
+    bool dragging = false;  // 3D view: a mouse gesture (orbit, pan, zoom, focal drag) this frame
 };
 
 // Returns true when the user moved the 3D cursor or changed the window in this view.

@@ -18,12 +18,28 @@ bool drawViewPanel(AppState& state) {
     // presets or undo; the status line after the frame time says what drew the frame.
     int backend = static_cast<int>(state.ui.renderBackend);
     const char* backends[] = {"auto", "cpu", "gl"};
+    // Renderer, adaptive quality and its target on one row, so the panels below keep their place.
+    ImGui::SetNextItemWidth(ImGui::GetFontSize() * 4.0f);
     if (ImGui::Combo("renderer", &backend, backends, 3)) {
         state.ui.renderBackend = static_cast<RenderBackend>(backend);
     }
     itemTooltip(
         "auto: the OpenGL backend on a hardware GPU, else the CPU renderer; gl: OpenGL even in "
         "software (llvmpipe is slower than the CPU here); cpu: the reference renderer.");
+    // Adaptive quality (app/core/adaptive_quality.h): like the renderer, a property of this
+    // machine, not of the picture, so no part of presets or undo.
+    ImGui::SameLine();
+    ImGui::Checkbox("adaptive", &state.ui.adaptiveQuality);
+    itemTooltip(
+        "While you drag (the 3D view, a slider, a TF point) render one coarser level, the finest "
+        "predicted to hold the target frame rate; full quality follows when you let go.");
+    ImGui::SameLine();
+    ImGui::BeginDisabled(!state.ui.adaptiveQuality);
+    ImGui::SetNextItemWidth(-1.0f);
+    ImGui::SliderInt("##target fps", &state.ui.targetFps, 5, 240, "%d fps",
+                     ImGuiSliderFlags_AlwaysClamp);
+    ImGui::EndDisabled();
+    itemTooltip("The frame rate adaptive quality holds while you drag (5-240 frames/s).");
     OrbitPose& pose = state.orbit.pose();
     int projection = pose.orthographic ? 1 : 0;
     changed |= ImGui::RadioButton("perspective", &projection, 0);

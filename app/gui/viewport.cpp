@@ -10,9 +10,12 @@
 #include <cstdio>
 #include <glm/gtc/quaternion.hpp>
 
+#include "app/core/measurement.h"
 #include "app/gui/imgui_helpers.h"
+#include "app/gui/panels.h"
 #include "renderer/core/camera.h"
 #include "renderer/focal/focal_shape.h"
+#include "renderer/renderer.h"
 
 namespace focal::app {
 
@@ -40,6 +43,23 @@ void drawTriad(ImDrawList* draw, const OrbitPose& pose, const ScreenRect& rect, 
         shadowText(draw, ImVec2(o.x - 1.1f * d.x - 4.0f * ui, o.y - 1.1f * d.y - 7.0f * ui),
                    IM_COL32(150, 150, 150, 200), minus[a]);
     }
+}
+
+// The first hit under screen position `mouse` (points) of the view `rect`, through the renderer's
+// own ray (firstHitMm); nullopt when nothing is hit or the features it needs are not at hand.
+std::optional<dvec3> pickFirstHit(const AppState& state, const ViewportImage& image,
+                                  const Camera& camera, const ScreenRect& rect, ImVec2 mouse) {
+    const FeatureRequest need = requiredFeatures(state.edit.scene.settings);
+    FeatureVolumesPtr features;
+    if (need.gradient || need.mask) {
+        if (image.features == nullptr) {
+            return std::nullopt;
+        }
+        features = image.features->get(state.data.volume, state.edit.scene.features, need);
+    }
+    return firstHitMm(*state.data.volume, state.data.labels.volume.get(), state.edit.scene,
+                      features.get(), camera, double(mouse.x) - rect.x, double(mouse.y) - rect.y,
+                      int(rect.w), int(rect.h));
 }
 
 // The focal shape's outline: its three principal ellipses (sphere, ellipsoid, cylinder ends) or
@@ -145,7 +165,19 @@ bool drawViewport3D(AppState& state, const ScreenRect& rect, const ViewportImage
     if (!ImGui::IsMouseDown(ImGuiMouseButton_Left)) {
         state.ui.focalHandleDrag = -1;
     }
-    if (inside && !io.WantCaptureMouse && handlesShown && !io.KeyShift &&
+    if (inside && !io.WantCaptureMouse && state.hasVolume() && state.ruler.active &&
+        ImGui::IsMouseReleased(ImGuiMouseButton_Left) &&
+        io.MouseDragMaxDistanceSqr[ImGuiMouseButton_Left] < 16.0f * ui * ui) {
+        // Placing a ruler: a click (not an orbit drag) puts a point on the first-hit surface.
+        if (const auto hit = pickFirstHit(state, image, viewCamera, rect, io.MousePos)) {
+            placeRulerPoint(state.ruler, state.measurements, *hit);
+        } else {
+            addMessage(state,
+                       "ruler: no surface under the mouse (or its features are still "
+                       "being built)");
+        }
+    }
+    if (inside && !io.WantCaptureMouse && handlesShown && !io.KeyShift && !state.ruler.active &&
         ImGui::IsMouseClicked(ImGuiMouseButton_Left)) {
         // A click on a handle square starts a resize along its axis.
         const auto handles = focalHandlePoints(state.edit.scene.focal);
@@ -160,6 +192,13 @@ bool drawViewport3D(AppState& state, const ScreenRect& rect, const ViewportImage
             }
         }
     }
+    // Adaptive quality holds the frame rate while this is true (a press that began elsewhere, over
+    // a panel, is ImGui's: IsAnyItemActive covers it).
+    report.dragging =
+        state.ui.focalHandleDrag >= 0 ||
+        (inside && !io.WantCaptureMouse &&
+         (ImGui::IsMouseDown(ImGuiMouseButton_Left) || ImGui::IsMouseDown(ImGuiMouseButton_Right) ||
+          ImGui::IsMouseDown(ImGuiMouseButton_Middle) || io.MouseWheel != 0.0f));
     if (state.ui.focalHandleDrag >= 0) {
         const double dx = double(io.MouseDelta.x);
         const double dy = double(io.MouseDelta.y);
@@ -248,6 +287,22 @@ bool drawViewport3D(AppState& state, const ScreenRect& rect, const ViewportImage
                                     kFocalColour);
             }
         }
+        // Rulers (placed on slices or on the first hit), in front of the eye at both ends.
+        const dvec2 at(rect.x, rect.y);
+        for (const Measurement& m : state.measurements) {
+            const ProjectedPoint a = project(camera, m.aMm, w, h);
+            const ProjectedPoint b = project(camera, m.bMm, w, h);
+            if (a.inFront && b.inFront) {
+                const std::string label = m.name + "  " + lengthLabel(lengthMm(m));
+                drawRulerOverlay(draw, toIm(at + a.pixel), toIm(at + b.pixel), label.c_str(), ui);
+            }
+        }
+        if (state.ruler.active && state.ruler.firstMm) {
+            const ProjectedPoint a = project(camera, *state.ruler.firstMm, w, h);
+            if (a.inFront) {
+                draw->AddCircleFilled(toIm(at + a.pixel), 3.0f * ui, kRulerColour);
+            }
+        }
         // The 3D cursor.
         const ProjectedPoint pc = project(camera, state.edit.cursorWorldMm, w, h);
         if (pc.inFront) {
@@ -266,6 +321,18 @@ bool drawViewport3D(AppState& state, const ScreenRect& rect, const ViewportImage
                       image.status);
         shadowText(draw, ImVec2(lo.x + 6.0f * ui, lo.y + 4.0f * ui), IM_COL32(230, 230, 230, 255),
                    line);
+        // The HU probe of the first hit under the mouse, as the slice views probe their voxel.
+        const bool buttonsUp = !ImGui::IsMouseDown(ImGuiMouseButton_Left) &&
+                               !ImGui::IsMouseDown(ImGuiMouseButton_Right) &&
+                               !ImGui::IsMouseDown(ImGuiMouseButton_Middle);
+        if (inside && !io.WantCaptureMouse && buttonsUp && state.hasVolume()) {
+            if (const auto hit = pickFirstHit(state, image, camera, rect, io.MousePos)) {
+                const std::string probe = "first hit " + probeText(*state.data.volume, *hit);
+                shadowText(draw,
+                           ImVec2(lo.x + 6.0f * ui, lo.y + 6.0f * ui + ImGui::GetTextLineHeight()),
+                           IM_COL32(230, 230, 230, 255), probe.c_str());
+            }
+        }
         if (state.ui.showStats && image.stats != nullptr) {
             const FrameStats& st = *image.stats;
             const double cells = double(st.counters.cellsSampled + st.counters.cellsSkipped);

@@ -15,6 +15,10 @@ struct ViewportImage {
     const GlTexture* texture = nullptr;
     const char* status = "";            // e.g. "coarse 1/4" or "full"
     const FrameStats* stats = nullptr;  // of the image shown
+    // Where first-hit picks (rulers, the HU probe) take the scene's features from: the render
+    // service's cache while it is idle and the CPU drew the shown frame, so the lookup finds what
+    // that frame used. Null: picks only for settings that need no features.
+    FeatureCache* features = nullptr;
 };
 
 // Handles orbit / pan / zoom and draws the overlays. Returns true when the camera changed.

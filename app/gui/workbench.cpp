@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "app/core/preset_lookup.h"
 #include "app/core/settings_store.h"
 #include "app/core/window_presets.h"
 #include "app/gui/workbench_state.h"
@@ -122,20 +123,26 @@ int runWorkbench(const WorkbenchOptions& options) {
         Workbench& w = *wb;
         w.renderer = std::make_unique<RenderService>();
         w.dataUi.pathInput = options.input;
-#ifdef FOCAL_PRESET_DIR
-        w.presetsUi.presetDirs.emplace_back(FOCAL_PRESET_DIR);
-#endif
         {
+            // The folders `--preset NAME` searches, then ./presets when it is another one.
             std::error_code ec;
+            for (const auto& dir : presetSearchDirs()) {
+                if (std::filesystem::is_directory(dir, ec)) {
+                    w.presetsUi.presetDirs.push_back(dir);
+                }
+            }
             const auto local = std::filesystem::absolute("presets", ec);
+            const auto same = [&](const std::filesystem::path& d) {
+                return std::filesystem::equivalent(local, d, ec);
+            };
             if (!ec && std::filesystem::is_directory(local, ec) &&
-                (w.presetsUi.presetDirs.empty() ||
-                 !std::filesystem::equivalent(local, w.presetsUi.presetDirs.front(), ec))) {
+                std::none_of(w.presetsUi.presetDirs.begin(), w.presetsUi.presetDirs.end(), same)) {
                 w.presetsUi.presetDirs.push_back(local);
             }
         }
         startLoad(w, options.input, io::LoadOptions{});
-        while (glfwWindowShouldClose(w.window) == 0) {
+        startAutosave(w);
+        while (glfwWindowShouldClose(w.window) == 0 && !exitSignalled()) {
             if (interactive && !w.loader.running()) {
                 glfwWaitEventsTimeout(0.1);
             } else {
@@ -180,6 +187,7 @@ int runWorkbench(const WorkbenchOptions& options) {
             w.sceneEditedThisFrame = false;
             handleShortcuts(w);
             drawFrame(w);
+            drawRecoveryPrompt(w);
             updateAb(w);
             if (w.persist) {
                 for (const WindowPreset& preset : kWindowPresets) {
@@ -196,6 +204,7 @@ int runWorkbench(const WorkbenchOptions& options) {
                 updateRender(w);
             }
             w.undo.update(w.state.edit, w.editedThisFrame || w.sceneEditedThisFrame, settled);
+            updateAutosave(w, glfwGetTime());
             ImGui::Render();
 
             int fbW = 0, fbH = 0;
@@ -234,6 +243,7 @@ int runWorkbench(const WorkbenchOptions& options) {
         }
         w.loader.cancel();
         w.labelLoader.cancel();
+        finishAutosave(w);
         if (w.persist) {
             int winW = 0, winH = 0;
             glfwGetWindowSize(w.window, &winW, &winH);

@@ -64,8 +64,11 @@ void capture(Workbench& wb, const std::string& path) {
     if (wb.state.hasVolume() && wb.viewportReport.drawn) {
         // The 3D view in the screenshot, as a session `focal render` reproduces.
         try {
-            io::savePreset(sidecarPath(path),
-                           sessionPreset(wb.state, wb.requestedW, wb.requestedH, kViewBackground));
+            io::Preset session =
+                sessionPreset(wb.state, wb.requestedW, wb.requestedH, kViewBackground);
+            session.session->render =
+                sessionRender(wb.state.ui.renderBackend, wb.shownBackend, wb.shownGlRenderer);
+            io::savePreset(sidecarPath(path), session);
         } catch (const std::exception& e) {
             fail(wb, 1, e.what());
         }

@@ -24,9 +24,12 @@ std::string writeViewExport(Workbench& wb, const std::filesystem::path& png) {
             std::filesystem::create_directories(png.parent_path());
         }
         io::writePng(png, io::Rgba8Image{wb.fullW, wb.fullH, wb.fullRgba});
-        // The sidecar records the label volume too (sessionPreset: sessionLabels).
-        io::savePreset(sidecarPath(png),
-                       sessionPreset(wb.state, wb.fullW, wb.fullH, kViewBackground));
+        // The sidecar records the label volume too (sessionPreset: sessionLabels), and what
+        // drew the image (session.render).
+        io::Preset session = sessionPreset(wb.state, wb.fullW, wb.fullH, kViewBackground);
+        session.session->render =
+            sessionRender(wb.state.ui.renderBackend, wb.fullBackend, wb.fullGlRenderer);
+        io::savePreset(sidecarPath(png), session);
     } catch (const std::exception& e) {
         return e.what();
     }

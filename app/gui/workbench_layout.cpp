@@ -133,6 +133,10 @@ void drawControls(Workbench& wb, const ScreenRect& r) {
         if (header(wb, "A/B comparison", false)) {
             drawAbPanel(st, wb.abUi);
         }
+        // Last: the panels above keep their places (real-input tests click them).
+        if (header(wb, "Measurements", false)) {
+            drawMeasurementsPanel(st);
+        }
     }
     ImGui::End();
 }
@@ -184,8 +188,12 @@ void drawFrame(Workbench& wb) {
     wb.sliceReports = {};
     wb.viewportReport = {};
     st.ui.widgetRects.clear();
+    // First-hit picks read the features the CPU frame used (the GL backend builds its own).
+    const bool cpuFeatures =
+        wb.renderer && !wb.renderer->busy() && wb.shownBackend.rfind("cpu", 0) == 0;
     const ViewportImage image{wb.viewTexture.valid() ? &wb.viewTexture : nullptr, wb.viewStatus,
-                              wb.shownSerial > 0 ? &wb.shownStats : nullptr};
+                              wb.shownSerial > 0 ? &wb.shownStats : nullptr,
+                              cpuFeatures ? wb.renderer->featureCache().get() : nullptr};
     if (st.ui.presentation) {
         drawViewport3D(st, ScreenRect{0, 0, W, H}, image, wb.viewportReport);
         return;

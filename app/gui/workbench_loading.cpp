@@ -103,7 +103,10 @@ void pollLoad(Workbench& wb) {
         char line[160];
         std::snprintf(line, sizeof line, "loaded %s in %.2f s", wb.state.data.name.c_str(),
                       result->seconds);
-        addMessage(wb.state, line);
+        // The status line shows the last message: the reader noise goes on the same line.
+        const std::string readerLine =
+            io::readerWarningSummary(wb.state.data.volume->info(), "the Data panel lists them");
+        addMessage(wb.state, readerLine.empty() ? std::string(line) : line + ("; " + readerLine));
     } else {
         // The current volume stays; the error is shown in the Data panel.
         wb.state.lastError = result->cancelled ? "load cancelled" : result->error;

@@ -1,6 +1,7 @@
 // The 3D view's side of the render service: a request whenever the volume, labels, scene, camera
 // or view size changed; the newest frame into the view texture; the scripted focal-move latency.
 // METHOD §7 (the service renders only what changed). The image is the view's framebuffer size.
+#include <algorithm>
 #include <cstdio>
 #include <optional>
 #include <string>
@@ -31,7 +32,11 @@ void updateRender(Workbench& wb) {
     const int h = px.y;
     st.ui.viewportWidthPx = w;
     st.ui.viewportHeightPx = h;
-    if (st.data.volume.get() != wb.requestedVolume ||
+    // Adaptive quality (adaptive_quality.h): a drag in the 3D view, or a held slider, TF point or
+    // other widget. Its end asks again without it, so the full-quality frame follows.
+    const bool interacting =
+        st.ui.adaptiveQuality && (wb.viewportReport.dragging || ImGui::IsAnyItemActive());
+    if ((wb.requestedInteracting && !interacting) || st.data.volume.get() != wb.requestedVolume ||
         st.data.labels.volume.get() != wb.requestedLabels ||
         st.sceneVersion != wb.requestedSceneVersion || !(st.orbit.pose() == wb.requestedPose) ||
         w != wb.requestedW || h != wb.requestedH || st.ui.renderBackend != wb.requestedBackend) {
@@ -44,6 +49,9 @@ void updateRender(Workbench& wb) {
         r.height = h;
         r.background = kViewBackground;
         r.backend = st.ui.renderBackend;
+        r.targetFrameMs =
+            st.ui.adaptiveQuality ? 1000.0 / double(std::clamp(st.ui.targetFps, 5, 240)) : 0.0;
+        r.interacting = interacting;
         wb.requestedSerial = wb.renderer->request(std::move(r));
         if (wb.latencyArmed) {
             wb.latencyArmed = false;
@@ -58,6 +66,7 @@ void updateRender(Workbench& wb) {
         wb.requestedW = w;
         wb.requestedH = h;
         wb.requestedBackend = st.ui.renderBackend;
+        wb.requestedInteracting = interacting;
     }
     if (std::optional<RenderedFrame> frame = wb.renderer->takeFrame()) {
         wb.viewTexture.upload(frame->width, frame->height, frame->rgba.data());
@@ -65,6 +74,8 @@ void updateRender(Workbench& wb) {
         wb.shownDownscale = frame->downscale;
         wb.shownStats = frame->stats;
         wb.shownBackend = frame->backend;
+        wb.shownGlRenderer = frame->glRenderer;
+        wb.shownInteracting = frame->interacting;
         if (wb.latencyWaiting && frame->serial == wb.latencySerial) {
             const double ms = 1000.0 * (glfwGetTime() - wb.latencyT0);
             if (wb.latencyFirstMs < 0.0) {
@@ -93,16 +104,24 @@ void updateRender(Workbench& wb) {
             wb.fullW = frame->width;
             wb.fullH = frame->height;
             wb.fullSerial = frame->serial;
+            wb.fullBackend = frame->backend;
+            wb.fullGlRenderer = frame->glRenderer;
         }
     }
     const std::string status = wb.renderer->status();
     if (!status.empty()) {
         std::snprintf(wb.viewStatus, sizeof wb.viewStatus, "%s", status.c_str());
-    } else if (wb.shownDownscale > 1) {
-        std::snprintf(wb.viewStatus, sizeof wb.viewStatus, "1/%d", wb.shownDownscale);
     } else {
-        std::snprintf(wb.viewStatus, sizeof wb.viewStatus, "%.0f ms, %s", wb.shownStats.frameMs,
-                      wb.shownBackend.c_str());
+        // The backend, the level (1/f, or "full") and the frame's render time.
+        char level[24];
+        if (wb.shownDownscale > 1) {
+            std::snprintf(level, sizeof level, "1/%d%s", wb.shownDownscale,
+                          wb.shownInteracting ? " adaptive" : "");
+        } else {
+            std::snprintf(level, sizeof level, "full");
+        }
+        std::snprintf(wb.viewStatus, sizeof wb.viewStatus, "%s, %s, %.0f ms",
+                      wb.shownBackend.c_str(), level, wb.shownStats.frameMs);
     }
 }
 

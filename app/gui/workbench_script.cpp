@@ -46,7 +46,8 @@ void runScriptStep(Workbench& wb) {
             break;
         }
         case ScriptOp::Slice:
-        case ScriptOp::ClickSlice: {
+        case ScriptOp::ClickSlice:
+        case ScriptOp::RulerPoint: {
             if (!st.hasVolume()) {
                 fail(wb, 1, where + "no volume is loaded");
                 break;
@@ -61,6 +62,11 @@ void runScriptStep(Workbench& wb) {
                     break;
                 }
                 st.sliceState(step.view).slice = step.count;
+            } else if (step.op == ScriptOp::RulerPoint) {
+                const int slice = st.sliceState(step.view).slice;
+                placeRulerPoint(
+                    st.ruler, st.measurements,
+                    worldFromImageFraction(*st.data.volume, axes, slice, step.a, step.b));
             } else {
                 const int slice = st.sliceState(step.view).slice;
                 setCursor(st, worldFromImageFraction(*st.data.volume, axes, slice, step.a, step.b));

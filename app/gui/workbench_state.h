@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "app/core/app_state.h"
+#include "app/core/autosave.h"
 #include "app/core/load_task.h"
 #include "app/core/orbit_controller.h"
 #include "app/core/render_service.h"
@@ -77,6 +78,9 @@ struct Workbench {
     int shownDownscale = 0;
     FrameStats shownStats;
     std::string shownBackend = "cpu";  // what drew the shown frame (RenderedFrame::backend)
+    std::string shownGlRenderer;       // its GL renderer string when GL drew it, else ""
+    bool shownInteracting = false;     // an adaptive-quality level of an interaction
+    bool requestedInteracting = false;
     char viewStatus[192] = "";
 
     // Script runner.
@@ -106,6 +110,8 @@ struct Workbench {
     int fullW = 0;
     int fullH = 0;
     std::uint64_t fullSerial = 0;
+    std::string fullBackend = "cpu";  // what drew it, for the sidecar's session.render
+    std::string fullGlRenderer;
     std::string pendingExport;  // a view PNG waiting for the settled full-quality image
     int turntableFrames = 0;    // > 0: a turntable export is running
     int turntableIndex = 0;
@@ -137,6 +143,16 @@ struct Workbench {
     UiScale scale;                       // the style and fonts now applied (ui_scale.h)
     std::optional<float> scaleOverride;  // --ui-scale, else FOCAL_UI_SCALE
     double waitForStartS = 0.0;          // `wait-for FILE`: when the wait began
+
+    // Autosave (workbench_autosave.cpp): this process's file, what was last saved, the crashed
+    // sessions offered at start, and the one being restored (applied once its volume is loaded).
+    std::unique_ptr<AutosaveSlot> autosave;
+    AutosaveDebounce autosaveDebounce;
+    std::string autosaveSavedText;
+    std::string
+        autosaveSeen;  // the state's fingerprint the last frame (a change restarts the delay)
+    std::vector<RecoveryCandidate> recovery;
+    std::optional<RecoveryCandidate> restoring;
 };
 
 // ---- messages (workbench_state.cpp) ----
@@ -173,6 +189,19 @@ void capture(Workbench& wb, const std::string& path);
 // ---- the A/B comparison window and its job (ab_window.cpp) ----
 void updateAb(Workbench& wb);
 void drawAbWindow(Workbench& wb);
+
+// ---- autosave and recovery (workbench_autosave.cpp) ----
+// Takes this process's autosave file and looks for crashed sessions to offer (interactive runs,
+// or any run with FOCAL_STATE_DIR set); SIGINT, SIGTERM and SIGHUP end the loop (exitSignalled).
+void startAutosave(Workbench& wb);
+// Each frame: saves AutosaveDebounce::kDelayS after the last change; applies a pending restore
+// once its volume is current.
+void updateAutosave(Workbench& wb, double nowS);
+// The "Restore the previous session?" modal while crashed sessions wait for an answer.
+void drawRecoveryPrompt(Workbench& wb);
+bool exitSignalled();
+// At exit: a signal saves the session now and keeps it for recovery; a clean exit removes it.
+void finishAutosave(Workbench& wb);
 
 // ---- keyboard shortcuts (shortcuts.cpp) ----
 void handleShortcuts(Workbench& wb);

@@ -23,6 +23,12 @@ struct VolumeGeometry {
     dmat3 direction{1.0};  // columns are the index axes' unit directions in world space
 };
 
+// One message a reader library (ITK, GDCM) printed during the load, and how often it came.
+struct ReaderWarning {
+    std::string text;
+    std::uint64_t count = 0;
+};
+
 // Facts about where the data came from; never patient identifiers.
 struct VolumeInfo {
     std::string modality;     // "CT", "MR", ... or empty
@@ -32,6 +38,8 @@ struct VolumeInfo {
     std::uint64_t nonFiniteReplaced = 0;  // NaN/Inf voxels replaced on load
     double windowCenter = 0.0;            // from the header, 0/0 when absent
     double windowWidth = 0.0;
+    // What ITK and GDCM printed while loading, de-duplicated, first seen first (docs/IO.md).
+    std::vector<ReaderWarning> readerWarnings;
 };
 
 class Volume {

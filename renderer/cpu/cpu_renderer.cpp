@@ -34,6 +34,10 @@ struct FrameSetup {
     RenderSettings s;
     const Volume* volume = nullptr;
     const FeatureVolumes* features = nullptr;
+    // Reference mode: the parts `features` holds, computed again in double from the volume (the
+    // reference must not share the float / int16 features it judges), from the renderer's
+    // ReferenceFeatureCache.
+    ReferenceFeaturesPtr reference;
     const BrickGrid* bricks = nullptr;  // null when skipping is off
     const Volume* labels = nullptr;
     const FocalShape* shape = nullptr;  // null: no focal region this frame
@@ -121,7 +125,8 @@ void buildVisibility(FrameSetup& f, BrickTableCache& cache) {
 // Resolves settings and tables (from `tables`, the renderer's own cache unless the inputs bring
 // one); returns false when there is nothing to render.
 bool setupFrame(const RenderInputs& in, const RenderSettings& settings, bool forceDouble,
-                const CpuRendererOptions& options, BrickTableCache& tables, FrameSetup& f) {
+                const CpuRendererOptions& options, BrickTableCache& tables,
+                ReferenceFeatureCache& referenceFeatures, FrameSetup& f) {
     if (in.volume == nullptr) {
         return false;
     }
@@ -170,6 +175,17 @@ bool setupFrame(const RenderInputs& in, const RenderSettings& settings, bool for
     f.gradEps = in.features != nullptr
                     ? static_cast<double>(in.features->epsilon())
                     : 1e-6 * static_cast<double>(vol.maxValue() - vol.minValue()) / sMin;
+    if (!smp.reference) {
+        referenceFeatures.clear();
+    } else if (in.features != nullptr && in.features->hasMagnitude()) {
+        f.reference = referenceFeatures.get(
+            vol, in.features->settings(),
+            FeatureRequest{in.features->hasGradient(), in.features->hasMask()}, in.cancelled);
+        if (f.reference == nullptr) {
+            return false;  // abandoned while building: the frame stays as cleared
+        }
+        f.gradEps = f.reference->epsilon();
+    }
     const ivec3 n = vol.dims();
     f.indexBox = DBox3{dvec3(-0.5), dvec3(n) - dvec3(0.5)};
     return true;
@@ -199,6 +215,7 @@ FrameKernel<T, V> makeKernel(const FrameSetup& f, const V* voxels) {
     k.field.simd = f.simd;
     k.volume = f.volume;
     k.features = f.features;
+    k.reference = f.reference.get();
     k.bricks = f.bricks;
     k.context = kernel::Classifier<T>{f.contextLut, f.contextTf, nullptr,
                                       static_cast<T>(f.contextTf->hRefMm)};
@@ -499,8 +516,8 @@ ContextCacheKey contextCacheKey(const RenderInputs& in, const FrameSetup& f, int
 // The whole frame, or only the set pixels of `mask` (same per-pixel code either way).
 void renderFrame(const RenderInputs& inputs, const RenderSettings& settings,
                  const CpuRendererOptions& options, BrickTableCache& tables,
-                 const PixelRegion& requested, const PixelMask* mask, Image& image,
-                 FrameStats& stats) {
+                 ReferenceFeatureCache& referenceFeatures, const PixelRegion& requested,
+                 const PixelMask* mask, Image& image, FrameStats& stats) {
     const auto t0 = std::chrono::steady_clock::now();
     stats = FrameStats{};
     PixelRegion region = requested.clipped(image.width(), image.height());
@@ -528,7 +545,7 @@ void renderFrame(const RenderInputs& inputs, const RenderSettings& settings,
     stats.pixels = pixels;
     FrameSetup f;
     if (inputs.camera == nullptr || inputs.camera->validate().has_value() || stats.pixels == 0 ||
-        !setupFrame(inputs, settings, false, options, tables, f)) {
+        !setupFrame(inputs, settings, false, options, tables, referenceFeatures, f)) {
         stats.frameMs = msSince(t0);
         return;
     }
@@ -638,13 +655,14 @@ const FocalShape* CpuRenderer::activeShape(const RenderInputs& inputs,
 
 void CpuRenderer::render(const RenderInputs& inputs, const RenderSettings& settings,
                          const PixelRegion& requested, Image& image, FrameStats& stats) {
-    renderFrame(inputs, settings, m_options, m_brickTables, requested, nullptr, image, stats);
+    renderFrame(inputs, settings, m_options, m_brickTables, m_referenceFeatures, requested, nullptr,
+                image, stats);
 }
 
 void CpuRenderer::render(const RenderInputs& inputs, const RenderSettings& settings,
                          const PixelMask& mask, Image& image, FrameStats& stats) {
-    renderFrame(inputs, settings, m_options, m_brickTables, PixelRegion::whole(), &mask, image,
-                stats);
+    renderFrame(inputs, settings, m_options, m_brickTables, m_referenceFeatures,
+                PixelRegion::whole(), &mask, image, stats);
 }
 
 PixelMask CpuRenderer::focalChangeMask(const RenderInputs& inputs, const RenderSettings& settings,
@@ -699,8 +717,8 @@ CpuRenderer::RayResult CpuRenderer::traceRay(const RenderInputs& inputs,
     RayResult out;
     out.firstHitT = kInfinity;
     FrameSetup f;
-    if (inputs.camera == nullptr ||
-        !setupFrame(inputs, settings, doublePrecision, m_options, m_brickTables, f)) {
+    if (inputs.camera == nullptr || !setupFrame(inputs, settings, doublePrecision, m_options,
+                                                m_brickTables, m_referenceFeatures, f)) {
         return out;
     }
     setupDepth(cameraFrame(*inputs.camera, 1, 1), f);

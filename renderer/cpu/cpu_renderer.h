@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "renderer/classify/compositing.h"
+#include "renderer/features/reference_features.h"
 #include "renderer/focal/focal_footprint.h"
 #include "renderer/renderer.h"
 
@@ -89,6 +90,9 @@ private:
     // The brick tables of this renderer's recent frames, when the inputs bring no cache: owned
     // state, so renderers never see each other's tables (traceRay is const; the cache locks).
     mutable BrickTableCache m_brickTables;
+    // The reference mode's double features of this renderer's last reference frames (same
+    // volume, feature settings and parts); freed by its first frame that is not a reference one.
+    mutable ReferenceFeatureCache m_referenceFeatures;
 };
 
 }  // namespace focal

@@ -7,5 +7,7 @@ add_library(focal_renderer_features STATIC
     boundary_mask.cpp
     feature_volumes.cpp
     brick_grid.cpp
+    reference_features.cpp
+    noise_estimate.cpp
 )
 focal_renderer_module(focal_renderer_features focal_renderer_core)

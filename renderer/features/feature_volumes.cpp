@@ -15,6 +15,7 @@
 #include "renderer/core/check.h"
 #include "renderer/features/boundary_mask.h"
 #include "renderer/features/gradient.h"
+#include "renderer/features/noise_estimate.h"
 #include "renderer/features/smoothing.h"
 
 namespace focal {
@@ -42,7 +43,15 @@ std::optional<GradientOperator> gradientOperatorFromString(std::string_view s) {
 }
 
 const char* toString(TauMode mode) {
-    return mode == TauMode::Percentile ? "percentile" : "absolute";
+    switch (mode) {
+        case TauMode::Percentile:
+            return "percentile";
+        case TauMode::Auto:
+            return "auto";
+        case TauMode::Absolute:
+            break;
+    }
+    return "absolute";
 }
 
 std::optional<TauMode> tauModeFromString(std::string_view s) {
@@ -50,6 +59,8 @@ std::optional<TauMode> tauModeFromString(std::string_view s) {
         return TauMode::Absolute;
     if (s == "percentile")
         return TauMode::Percentile;
+    if (s == "auto")
+        return TauMode::Auto;
     return std::nullopt;
 }
 
@@ -236,13 +247,28 @@ Parts ensureParts(const Volume& volume, const FeatureSettings& s, FeatureRequest
         // The thresholds first, the big buffers after: a build superseded during the percentile
         // has fewer bytes to give back.
         float tauLow = 0.0f;
+        float noiseSigma = 0.0f;
+        float noiseGain = 0.0f;
         if (needMask) {
             const auto tp = Clock::now();
             reportProgress(progress, 0.55, "percentile");  // also a cancel point
-            tauHigh = resolveTau(s.tauMode, s.tau, mag, progress);
-            tauLow = s.hysteresis
-                         ? std::min(resolveTau(s.tauMode, s.tauLow, mag, progress), tauHigh)
-                         : tauHigh;
+            AutoTau automatic;
+            if (s.tauMode == TauMode::Auto) {
+                automatic = autoTau(volume, s);
+                tauHigh = resolveTau(TauMode::Absolute, automatic.tauHigh, mag, progress);
+                tauLow =
+                    s.hysteresis
+                        ? std::min(resolveTau(TauMode::Absolute, automatic.tauLow, mag, progress),
+                                   tauHigh)
+                        : tauHigh;
+            } else {
+                tauHigh = resolveTau(s.tauMode, s.tau, mag, progress);
+                tauLow = s.hysteresis
+                             ? std::min(resolveTau(s.tauMode, s.tauLow, mag, progress), tauHigh)
+                             : tauHigh;
+            }
+            noiseSigma = static_cast<float>(automatic.noise.sigma);
+            noiseGain = static_cast<float>(automatic.gainPerMm);
             t.percentileMs = s.tauMode == TauMode::Percentile ? msSince(tp) : 0.0;
         }
         if (needGrad) {
@@ -256,6 +282,8 @@ Parts ensureParts(const Volume& volume, const FeatureSettings& s, FeatureRequest
             detail::growZeroed(mask->values, count, progress, 0.55, "boundary mask");
             mask->tauAbsolute = tauHigh;
             mask->tauLowAbsolute = tauLow;
+            mask->noiseSigma = noiseSigma;
+            mask->noiseGain = noiseGain;
             nms.indexFromWorld = mat3(volume.indexFromWorldLinear());
             nms.tau = tauLow;
             nms.epsilon = mag.epsilon;

@@ -29,10 +29,12 @@ const char* toString(GradientOperator op);  // "zh", "central", "sobel"
 std::optional<GradientOperator> gradientOperatorFromString(
     std::string_view s);  // also "zucker-hummel"
 
-// How tau (and tauLow) are read: value/mm, or a percentile in [0, 100] of |g| over voxels |g| >=
-// eps.
-enum class TauMode : std::uint8_t { Absolute, Percentile };
-const char* toString(TauMode mode);  // "absolute", "percentile"
+// How tau (and tauLow) are read: value/mm, a percentile in [0, 100] of |g| over voxels |g| >=
+// eps, or (Auto) a multiple k of the estimated noise of |g|: tau = k * sigma_n * noise gain of the
+// operator (renderer/features/noise_estimate.h), k = 0 meaning the default k (docs/FEATURES.md).
+// Auto is last so that the integers of the others stay as they are.
+enum class TauMode : std::uint8_t { Absolute, Percentile, Auto };
+const char* toString(TauMode mode);  // "absolute", "percentile", "auto"
 std::optional<TauMode> tauModeFromString(std::string_view s);
 
 // What `dmip` takes the maximum of over the mask voxels' cells (METHOD §2's contour volume, which
@@ -80,6 +82,8 @@ public:
         float tauAbsolute = 0.0f;          // the tau actually applied (value/mm), after percentile
         float tauLowAbsolute = 0.0f;  // hysteresis low threshold applied (== tauAbsolute if off)
         std::uint64_t boundaryVoxels = 0;
+        float noiseSigma = 0.0f;  // TauMode::Auto: the estimated image noise sigma_n (value)
+        float noiseGain = 0.0f;   // TauMode::Auto: RMS |g| per unit of white noise (1/mm)
     };
 
     FeatureVolumes(const Volume& volume, FeatureSettings settings,
@@ -114,6 +118,10 @@ public:
     float maxMagnitude() const { return m_magnitude ? m_magnitude->maxValue : 0.0f; }
     float gradientScale() const { return m_gradScale; }  // max quantisation error is scale / 2
     float tauAbsolute() const { return m_maskPart ? m_maskPart->tauAbsolute : 0.0f; }
+    float tauLowAbsolute() const { return m_maskPart ? m_maskPart->tauLowAbsolute : 0.0f; }
+    // TauMode::Auto only (else 0): the noise estimate and the operator's gain tau came from.
+    float noiseSigma() const { return m_maskPart ? m_maskPart->noiseSigma : 0.0f; }
+    float noiseGain() const { return m_maskPart ? m_maskPart->noiseGain : 0.0f; }
     std::uint64_t boundaryVoxels() const { return m_maskPart ? m_maskPart->boundaryVoxels : 0; }
     double boundaryFraction() const;  // boundary voxels / all voxels
 

@@ -112,6 +112,17 @@ std::unique_ptr<GlContext> GlContext::createHeadless() {
             eglTerminate(display);
             continue;
         }
+        // With reset notification where the display offers it, so that a GPU reset is seen.
+        const bool robust = hasExtension(ext, "EGL_EXT_create_context_robustness");
+        const EGLint robustAttribs[] = {EGL_CONTEXT_MAJOR_VERSION,
+                                        4,
+                                        EGL_CONTEXT_MINOR_VERSION,
+                                        3,
+                                        EGL_CONTEXT_OPENGL_PROFILE_MASK,
+                                        EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT,
+                                        EGL_CONTEXT_OPENGL_RESET_NOTIFICATION_STRATEGY_EXT,
+                                        EGL_LOSE_CONTEXT_ON_RESET_EXT,
+                                        EGL_NONE};
         const EGLint attribs[] = {EGL_CONTEXT_MAJOR_VERSION,
                                   4,
                                   EGL_CONTEXT_MINOR_VERSION,
@@ -119,7 +130,15 @@ std::unique_ptr<GlContext> GlContext::createHeadless() {
                                   EGL_CONTEXT_OPENGL_PROFILE_MASK,
                                   EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT,
                                   EGL_NONE};
-        EGLContext context = eglCreateContext(display, EGL_NO_CONFIG_KHR, EGL_NO_CONTEXT, attribs);
+        EGLContext context = EGL_NO_CONTEXT;
+        bool resetNotification = false;
+        if (robust) {
+            context = eglCreateContext(display, EGL_NO_CONFIG_KHR, EGL_NO_CONTEXT, robustAttribs);
+            resetNotification = context != EGL_NO_CONTEXT;
+        }
+        if (context == EGL_NO_CONTEXT) {
+            context = eglCreateContext(display, EGL_NO_CONFIG_KHR, EGL_NO_CONTEXT, attribs);
+        }
         if (context == EGL_NO_CONTEXT) {
             tried += " eglCreateContext(4.3 core): " + eglErrorName(eglGetError()) + ";";
             eglTerminate(display);
@@ -136,6 +155,10 @@ std::unique_ptr<GlContext> GlContext::createHeadless() {
         c->m_context = context;
         c->m_owned = true;
         c->readInfo();
+        c->m_info.resetNotification =
+            resetNotification &&
+            (epoxy_gl_version() >= 45 || epoxy_has_gl_extension("GL_KHR_robustness") ||
+             epoxy_has_gl_extension("GL_ARB_robustness"));
         return c;
     }
     throw GlError(
@@ -189,6 +212,43 @@ void GlContext::readInfo() {
         throw GlError("OpenGL " + m_info.version + " (" + m_info.renderer +
                       "): the GL backend needs 4.3 core (compute shaders)");
     }
+}
+
+std::optional<std::string> GlContext::lost() const {
+    if (const char* fail = std::getenv("FOCAL_GL_FAIL");
+        fail != nullptr && std::strcmp(fail, "lost") == 0) {
+        return std::string("the GL context was lost (simulated by FOCAL_GL_FAIL=lost)");
+    }
+    if (!m_info.resetNotification) {
+        return std::nullopt;
+    }
+    makeCurrent();
+    const GLenum status = glGetGraphicsResetStatus();
+    switch (status) {
+        case GL_NO_ERROR:
+            return std::nullopt;
+        case GL_GUILTY_CONTEXT_RESET:
+            return std::string("the GL context was lost: the GPU was reset by our commands");
+        case GL_INNOCENT_CONTEXT_RESET:
+            return std::string("the GL context was lost: the GPU was reset by another program");
+        default:
+            return std::string("the GL context was lost: GPU reset of unknown cause");
+    }
+}
+
+std::optional<std::uint64_t> GlContext::freeMemoryBytes() const {
+    makeCurrent();
+    if (epoxy_has_gl_extension("GL_NVX_gpu_memory_info")) {
+        GLint kib = 0;
+        glGetIntegerv(GL_GPU_MEMORY_INFO_CURRENT_AVAILABLE_VIDMEM_NVX, &kib);
+        return static_cast<std::uint64_t>(kib) * 1024u;
+    }
+    if (epoxy_has_gl_extension("GL_ATI_meminfo")) {
+        GLint kib[4] = {0, 0, 0, 0};  // free, largest block, free auxiliary, largest auxiliary
+        glGetIntegerv(GL_TEXTURE_FREE_MEMORY_ATI, kib);
+        return static_cast<std::uint64_t>(kib[0]) * 1024u;
+    }
+    return std::nullopt;
 }
 
 std::string GlContext::describe() const {

@@ -3,7 +3,9 @@
 // current context (the workbench's GLFW window). Every failure is a GlError naming what is missing.
 #pragma once
 
+#include <cstdint>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -24,6 +26,9 @@ struct GlInfo {
     int minor = 0;
     bool software = false;  // llvmpipe, softpipe, SwiftShader or another CPU rasteriser
     int max3dTextureSize = 0;
+    // The context was made with reset notification (EGL_EXT_create_context_robustness), so a
+    // GPU reset is reported by glGetGraphicsResetStatus instead of undefined behaviour.
+    bool resetNotification = false;
 };
 
 class GlContext {
@@ -41,6 +46,12 @@ public:
     const GlInfo& info() const { return m_info; }
     // "llvmpipe (LLVM 15.0.6, 256 bits), Mesa 22.3.6, 4.5 core": for logs and stats.
     std::string describe() const;
+    // Why the context is unusable after a GPU reset ("the GL context was lost: ..."), or nullopt.
+    // FOCAL_GL_FAIL=lost reports a loss (tests of the fall-back path).
+    std::optional<std::string> lost() const;
+    // Free video memory as the driver reports it (GL_NVX_gpu_memory_info, GL_ATI_meminfo), or
+    // nullopt where it reports none (Mesa's llvmpipe).
+    std::optional<std::uint64_t> freeMemoryBytes() const;
 
 private:
     GlContext() = default;

@@ -13,6 +13,7 @@
 
 #include "renderer/features/boundary_mask.h"
 #include "renderer/features/gradient.h"
+#include "renderer/features/noise_estimate.h"
 #include "renderer/features/smoothing.h"
 #include "renderer/gl/gl_util.h"
 
@@ -212,8 +213,15 @@ void GlFeatureBuilder::buildMask(const Volume& volume, const FeatureSettings& s)
         return static_cast<float>(
             std::min(t, static_cast<double>(std::numeric_limits<float>::max())));
     };
-    const float tauHigh = resolve(s.tau);
-    const float tauLow = s.hysteresis ? std::min(resolve(s.tauLow), tauHigh) : tauHigh;
+    // Auto: the host-side noise estimate's tau (features/noise_estimate.h), as the CPU takes it.
+    const AutoTau automatic = s.tauMode == TauMode::Auto ? autoTau(volume, s) : AutoTau{};
+    const double tauWanted = s.tauMode == TauMode::Auto ? automatic.tauHigh : s.tau;
+    const double tauLowWanted = s.tauMode == TauMode::Auto ? automatic.tauLow : s.tauLow;
+    const float tauHigh = resolve(tauWanted);
+    const float tauLow = s.hysteresis ? std::min(resolve(tauLowWanted), tauHigh) : tauHigh;
+    m_noiseSigma = static_cast<float>(automatic.noise.sigma);
+    m_noiseGain = static_cast<float>(automatic.gainPerMm);
+    m_tauLow = tauLow;
     glUseProgram(m_nms);
     glUniform3i(glGetUniformLocation(m_nms, "uDims"), n.x, n.y, n.z);
     const mat3 indexFromWorld(volume.indexFromWorldLinear());

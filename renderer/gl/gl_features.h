@@ -33,6 +33,10 @@ public:
     const std::vector<float>& magnitude() const { return m_magnitude; }
     const std::vector<std::uint8_t>& mask() const { return m_mask; }
     float tauAbsolute() const { return m_tau; }
+    float tauLowAbsolute() const { return m_tauLow; }  // == tauAbsolute() without hysteresis
+    // TauMode::Auto: the noise estimate behind tau (value, value/mm per value); 0 otherwise.
+    float noiseSigma() const { return m_noiseSigma; }
+    float noiseGain() const { return m_noiseGain; }
     float epsilon() const { return m_epsilon; }
     float gradientScale() const { return m_gradScale; }  // value/mm per int16 step
     // Textures for GlRenderer: the mask (R8UI) and the int16 world gradient (RGBA16I).
@@ -58,7 +62,8 @@ private:
     GradientOperator m_operator = GradientOperator::ZuckerHummel;
     std::vector<float> m_magnitude;
     std::vector<std::uint8_t> m_mask;
-    float m_tau = 0.0f, m_epsilon = 0.0f, m_gradScale = 0.0f;
+    float m_tau = 0.0f, m_tauLow = 0.0f, m_epsilon = 0.0f, m_gradScale = 0.0f;
+    float m_noiseSigma = 0.0f, m_noiseGain = 0.0f;
     int m_gradientBuilds = 0;
     double m_gradientMs = 0.0, m_maskMs = 0.0;
 };

@@ -10,6 +10,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <stdexcept>
 #include <vector>
 
 #include "renderer/core/camera.h"
@@ -93,55 +94,64 @@ void appendTf(TfBuffers& buf, int region, const TransferFunction& tf, bool label
     }
 }
 
+// The volume texture's format for these options and voxels (hardware filtering needs a
+// filterable one).
+GlVolumeFormat effectiveVolumeFormat(const GlRendererOptions& o, const Volume& v) {
+    if (v.voxelType() != VoxelType::Int16) {
+        return GlVolumeFormat::Float32;
+    }
+    return o.hardwareFilter && o.volume == GlVolumeFormat::Int16 ? GlVolumeFormat::Snorm16
+                                                                 : o.volume;
+}
+
 }  // namespace
 
-// The skip tables of one frame (METHOD §7), by CpuRenderer's visibility rule for boundary and
-// dvr (a finite brick whose value range the region's TF maps to zero opacity, or a boundary brick
-// without mask voxels) and dmip's own (no mask voxel, or a finite range at or below the window's
-// L, where every weight is 0). iso and mip walk every cell on the GPU. Empty: no skipping.
-struct SkipTables {
-    std::vector<std::uint8_t> context;
-    std::vector<std::uint8_t> focal;
-};
+GlVolumeFormat parseGlVolumeFormat(const std::string& word) {
+    if (word == "int16") {
+        return GlVolumeFormat::Int16;
+    }
+    if (word == "snorm16") {
+        return GlVolumeFormat::Snorm16;
+    }
+    if (word == "float32") {
+        return GlVolumeFormat::Float32;
+    }
+    throw std::invalid_argument("GL volume format: expected int16, snorm16 or float32, got '" +
+                                word + "'");
+}
 
-SkipTables skipTables(const BrickGrid& g, const RenderSettings& s, const TransferFunction& ctxTf,
-                      const TransferFunction& focTf, bool focal) {
-    const std::size_t n = static_cast<std::size_t>(g.brickCount());
-    const ContextMode mode = s.context.mode;
-    SkipTables out;
-    const bool contextSkips =
-        mode == ContextMode::Boundary || mode == ContextMode::Dvr || mode == ContextMode::Dmip;
-    const bool focalSkips = focal && s.focal.mode == FocalMode::Dvr;
-    const TfLut ctxLut(ctxTf);
-    const TfLut focLut(focTf);
-    const bool needMask = mode == ContextMode::Boundary && g.hasMask();
-    std::vector<std::uint8_t> ctxVisible(n, 0), focVisible(n, 0);
-    for (std::size_t id = 0; id < n; ++id) {
-        const BrickInfo& b = g.brick(static_cast<int>(id));
-        const bool finite = b.minValue <= b.maxValue;
-        bool c = false;
-        if (mode == ContextMode::Dmip) {
-            c = b.anyMask && (!b.allFinite || b.maxValue > s.context.dmip.windowLoHu);
-        } else {
-            c = finite && !ctxLut.transparentOver(b.minValue, b.maxValue) &&
-                (!needMask || b.anyMask);
-        }
-        ctxVisible[id] = c ? 1 : 0;
-        focVisible[id] = finite && !focLut.transparentOver(b.minValue, b.maxValue) ? 1 : 0;
+GlGradientFormat parseGlGradientFormat(const std::string& word) {
+    if (word == "int16") {
+        return GlGradientFormat::Int16;
     }
-    if (contextSkips) {
-        out.context = brickSkipDistances(g, ctxVisible);
+    if (word == "snorm16") {
+        return GlGradientFormat::Snorm16;
     }
-    if (focalSkips) {
-        out.focal = brickSkipDistances(g, focVisible);
+    throw std::invalid_argument("GL gradient format: expected int16 or snorm16, got '" + word +
+                                "'");
+}
+
+const char* toString(GlVolumeFormat f) {
+    switch (f) {
+        case GlVolumeFormat::Snorm16:
+            return "snorm16";
+        case GlVolumeFormat::Float32:
+            return "float32";
+        case GlVolumeFormat::Int16:
+            break;
     }
-    return out;
+    return "int16";
+}
+
+const char* toString(GlGradientFormat f) {
+    return f == GlGradientFormat::Snorm16 ? "snorm16" : "int16";
 }
 
 struct GlRenderer::Textures {
-    GLuint volumeI = 0, volumeF = 0, mask = 0, gradient = 0, labels = 0, out = 0;
+    GLuint volumeI = 0, volumeF = 0, mask = 0, gradient = 0, labels = 0, out = 0, depth = 0;
     GLuint dummyI = 0, dummyF = 0, dummyU = 0;
-    GLuint skipContext = 0, skipFocal = 0, magnitude = 0;
+    GLuint magnitude = 0, gradientSnorm = 0;
+    GlVolumeFormat volumeFormat = GlVolumeFormat::Int16;
     std::shared_ptr<const FeatureVolumes::Magnitude> magnitudePart;
     std::array<GLuint, 4> ssbo{};
     const Volume* volume = nullptr;
@@ -155,8 +165,8 @@ struct GlRenderer::Textures {
     int outW = 0, outH = 0;
 
     ~Textures() {
-        for (GLuint* t : {&volumeI, &volumeF, &mask, &gradient, &labels, &out, &dummyI, &dummyF,
-                          &dummyU, &skipContext, &skipFocal}) {
+        for (GLuint* t : {&volumeI, &volumeF, &mask, &gradient, &labels, &out, &depth, &dummyI,
+                          &dummyF, &dummyU, &magnitude, &gradientSnorm}) {
             deleteTexture(*t);
         }
         glDeleteBuffers(4, ssbo.data());
@@ -176,18 +186,38 @@ GlRenderer::GlRenderer(GlContext& context) : m_context(context) {
         texture3d(GL_R8UI, 1, 1, 1, GL_RED_INTEGER, GL_UNSIGNED_BYTE, &zeroU, 1, "dummy");
     glGenBuffers(4, m_tex->ssbo.data());
     checkGl("GL renderer set-up");
+    m_skip = std::make_unique<GlSkipTables>(m_context);
 }
 
 GlRenderer::~GlRenderer() {
     m_context.makeCurrent();
+    m_skip.reset();
     m_tex.reset();
     if (m_program != 0) {
         glDeleteProgram(m_program);
     }
 }
 
+std::uint64_t GlRenderer::textureBytes(const RenderInputs& in) {
+    if (in.volume == nullptr) {
+        return 0;
+    }
+    const ivec3 n = in.volume->dims();
+    const std::uint64_t voxels = static_cast<std::uint64_t>(n.x) * static_cast<std::uint64_t>(n.y) *
+                                 static_cast<std::uint64_t>(n.z);
+    std::uint64_t perVoxel = in.volume->voxelType() == VoxelType::Int16 ? 2u : 4u;
+    const FeatureVolumes* f = in.features;
+    perVoxel += f != nullptr && f->hasMask() ? 1u : 0u;
+    perVoxel += f != nullptr && f->hasGradient() ? 8u : 0u;
+    perVoxel += in.labels != nullptr && in.labels->dims() == n ? 2u : 0u;
+    return voxels * perVoxel;
+}
+
 std::optional<std::string> GlRenderer::unsupported(const RenderInputs& in,
                                                    const RenderSettings& settings) const {
+    if (m_lost) {
+        return *m_lost;
+    }
     RenderSettings s = settings;
     s.validate();
     if (s.sampling.reference) {
@@ -202,16 +232,31 @@ std::optional<std::string> GlRenderer::unsupported(const RenderInputs& in,
         (s.debug == DebugView::Mask && (f == nullptr || !f->hasMask()))) {
         return "debug view " + std::string(toString(s.debug)) + " without its feature";
     }
-    if (s.context.mode == ContextMode::Dmip && in.features != nullptr &&
-        in.features->settings().contourSource == ContourSource::GradientMagnitude) {
-        return std::string("dmip of |g| is not in the GL shader yet");
-    }
     if (in.volume != nullptr) {
         const ivec3 n = in.volume->dims();
         const int limit = m_context.info().max3dTextureSize;
         if (n.x > limit || n.y > limit || n.z > limit) {
             return "volume " + std::to_string(n.x) + "x" + std::to_string(n.y) + "x" +
                    std::to_string(n.z) + " exceeds GL_MAX_3D_TEXTURE_SIZE " + std::to_string(limit);
+        }
+        // Memory: checked when a volume's textures are about to be made (the driver's free
+        // memory then still counts the ones they replace, which we add back).
+        if (m_tex->volume != in.volume || m_tex->volumeHash != in.volume->contentHash() ||
+            m_memoryBudget) {
+            const std::optional<std::uint64_t> free =
+                m_memoryBudget ? m_memoryBudget : m_context.freeMemoryBytes();
+            const std::uint64_t need = textureBytes(in);
+            const std::uint64_t have =
+                free ? *free + (m_memoryBudget ? 0 : m_residentBytes) : ~std::uint64_t{0};
+            if (need > have) {
+                auto mib = [](std::uint64_t b) {
+                    return std::to_string((b + (1u << 20) - 1) >> 20) + " MiB";
+                };
+                return "volume " + std::to_string(n.x) + "x" + std::to_string(n.y) + "x" +
+                       std::to_string(n.z) + " needs " + mib(need) + " of GPU textures, " +
+                       (m_memoryBudget ? "over the budget of " + mib(have)
+                                       : "the GPU has " + mib(have) + " free");
+            }
         }
     }
     return std::nullopt;
@@ -220,16 +265,18 @@ std::optional<std::string> GlRenderer::unsupported(const RenderInputs& in,
 void GlRenderer::render(const RenderInputs& inputs, const RenderSettings& settings,
                         const PixelRegion& region, Image& image, FrameStats& stats) {
     std::optional<std::string> why = unsupported(inputs, settings);
-    if (!why && image.hasDepth()) {
-        why = "the depth channel is not written by the GL backend yet";
-    }
     if (!why) {
         try {
             drawOnGpu(inputs, settings, region, image, stats);
-            m_lastBackend = "gl";
-            return;
+            m_lost = m_context.lost();
+            if (!m_lost) {
+                m_lastBackend = "gl";
+                return;
+            }
+            why = *m_lost;  // what the GPU wrote after a reset is undefined
         } catch (const GlError& e) {
-            why = e.what();
+            m_lost = m_context.lost();
+            why = m_lost ? *m_lost : std::string(e.what());
         }
     }
     m_fallback.render(inputs, settings, region, image, stats);
@@ -240,19 +287,30 @@ void GlRenderer::upload(const RenderInputs& in) {
     Textures& t = *m_tex;
     const Volume& vol = *in.volume;
     const ivec3 n = vol.dims();
-    if (t.volume != &vol || t.volumeHash != vol.contentHash()) {
+    const GlVolumeFormat format = effectiveVolumeFormat(m_options, vol);
+    if (t.volume != &vol || t.volumeHash != vol.contentHash() || t.volumeFormat != format) {
         deleteTexture(t.volumeI);
         deleteTexture(t.volumeF);
         t.volume = nullptr;
-        if (vol.voxelType() == VoxelType::Int16) {
-            t.volumeI = texture3d(GL_R16I, n.x, n.y, n.z, GL_RED_INTEGER, GL_SHORT,
-                                  vol.int16Voxels().data(), 2, "uploading the int16 volume");
-        } else {
+        if (vol.voxelType() != VoxelType::Int16) {
             t.volumeF = texture3d(GL_R32F, n.x, n.y, n.z, GL_RED, GL_FLOAT,
                                   vol.floatVoxels().data(), 4, "uploading the float volume");
+        } else if (format == GlVolumeFormat::Int16) {
+            t.volumeI = texture3d(GL_R16I, n.x, n.y, n.z, GL_RED_INTEGER, GL_SHORT,
+                                  vol.int16Voxels().data(), 2, "uploading the int16 volume");
+        } else if (format == GlVolumeFormat::Snorm16) {
+            t.volumeF = texture3d(GL_R16_SNORM, n.x, n.y, n.z, GL_RED, GL_SHORT,
+                                  vol.int16Voxels().data(), 2, "uploading the volume (R16_SNORM)");
+        } else {
+            const auto src = vol.int16Voxels();
+            const std::vector<float> converted(src.begin(), src.end());
+            t.volumeF = texture3d(GL_R32F, n.x, n.y, n.z, GL_RED, GL_FLOAT, converted.data(), 4,
+                                  "uploading the volume (R32F)");
         }
+        t.volumeFormat = format;
         t.volume = &vol;
         t.volumeHash = vol.contentHash();
+        m_residentBytes = textureBytes(in);
     }
     const FeatureVolumes* f = in.features;
     const auto maskPart = f != nullptr && f->hasMask() ? f->maskPart() : nullptr;
@@ -266,12 +324,25 @@ void GlRenderer::upload(const RenderInputs& in) {
         t.maskPart = maskPart;
     }
     const auto gradPart = f != nullptr && f->hasGradient() ? f->gradientPart() : nullptr;
-    if (gradPart != t.gradientPart) {
+    const bool gradSnorm = m_options.gradient == GlGradientFormat::Snorm16;
+    if (gradPart != t.gradientPart || (gradSnorm != (t.gradientSnorm != 0))) {
         deleteTexture(t.gradient);
+        deleteTexture(t.gradientSnorm);
         t.gradientPart = nullptr;
-        if (gradPart != nullptr) {
+        if (gradPart != nullptr && !gradSnorm) {
             t.gradient = texture3d(GL_RGB16I, n.x, n.y, n.z, GL_RGB_INTEGER, GL_SHORT,
                                    gradPart->quantised.data(), 2, "uploading the gradient");
+        } else if (gradPart != nullptr) {
+            // Four components: RGBA16_SNORM is the 16-bit normalised format every GPU renders.
+            const std::size_t voxels = gradPart->quantised.size();
+            std::vector<std::int16_t> rgba(voxels * 4, 0);
+            for (std::size_t i = 0; i < voxels; ++i) {
+                for (std::size_t c = 0; c < 3; ++c) {
+                    rgba[4 * i + c] = gradPart->quantised[i][c];
+                }
+            }
+            t.gradientSnorm = texture3d(GL_RGBA16_SNORM, n.x, n.y, n.z, GL_RGBA, GL_SHORT,
+                                        rgba.data(), 2, "uploading the gradient (RGBA16_SNORM)");
         }
         t.gradientPart = gradPart;
     }
@@ -321,9 +392,13 @@ void GlRenderer::drawOnGpu(const RenderInputs& in, const RenderSettings& setting
     Textures& t = *m_tex;
     if (t.outW != rw || t.outH != rh) {
         deleteTexture(t.out);
+        deleteTexture(t.depth);
         glGenTextures(1, &t.out);
         glBindTexture(GL_TEXTURE_2D, t.out);
         glTexStorage2D(GL_TEXTURE_2D, 1, GL_RGBA32F, rw, rh);
+        glGenTextures(1, &t.depth);
+        glBindTexture(GL_TEXTURE_2D, t.depth);
+        glTexStorage2D(GL_TEXTURE_2D, 1, GL_R32F, rw, rh);
         checkGl("allocating the output image");
         t.outW = rw;
         t.outH = rh;
@@ -356,21 +431,20 @@ void GlRenderer::drawOnGpu(const RenderInputs& in, const RenderSettings& setting
 
     const bool skipUsable = s.skip.bricks && in.bricks != nullptr && !in.bricks->empty() &&
                             in.bricks->volumeDims() == n;
-    SkipTables skip;
+    const bool dmipMagnitude =
+        s.context.mode == ContextMode::Dmip && in.features != nullptr &&
+        in.features->settings().contourSource == ContourSource::GradientMagnitude &&
+        in.features->hasMagnitude();
+    // The tables are made on the GPU, again only when the grid, the mode's rule or a TF's
+    // visible ranges changed (not for a camera or focal move).
+    SkipTablesKey skipKey;
     if (skipUsable) {
-        skip = skipTables(*in.bricks, s, ctxTf, focTf, shape != nullptr);
+        skipKey = skipTablesKey(*in.bricks, s, ctxTf, focTf, shape != nullptr, dmipMagnitude);
     }
+    m_skip->update(skipKey);
+    const GLuint skipTex = m_skip->texture();
     const ivec3 bc = skipUsable ? in.bricks->brickCounts() : ivec3(1);
-    auto skipTexture = [&](GLuint& tex, const std::vector<std::uint8_t>& table) {
-        deleteTexture(tex);
-        if (!table.empty()) {
-            tex = texture3d(GL_R8UI, bc.x, bc.y, bc.z, GL_RED_INTEGER, GL_UNSIGNED_BYTE,
-                            table.data(), 1, "uploading the brick skip table");
-        }
-    };
-    skipTexture(t.skipContext, skip.context);
-    skipTexture(t.skipFocal, skip.focal);
-    if (s.debug == DebugView::GradientMagnitude && in.features != nullptr &&
+    if ((s.debug == DebugView::GradientMagnitude || dmipMagnitude) && in.features != nullptr &&
         in.features->magnitudePart() != t.magnitudePart) {
         deleteTexture(t.magnitude);
         t.magnitudePart = nullptr;
@@ -404,7 +478,19 @@ void GlRenderer::drawOnGpu(const RenderInputs& in, const RenderSettings& setting
     set1d("uNearMm", cam.nearMm);
 
     glUniform3i(loc("uDims"), n.x, n.y, n.z);
-    set1i("uFloatVoxels", vol.voxelType() == VoxelType::Int16 ? 0 : 1);
+    set1i("uFloatVoxels", t.volumeF != 0 ? 1 : 0);
+    set1f("uVolumeScale", t.volumeFormat == GlVolumeFormat::Snorm16 ? 32767.0f : 1.0f);
+    const bool hardwareFilter = m_options.hardwareFilter && t.volumeF != 0;
+    set1i("uHardwareFilter", hardwareFilter ? 1 : 0);
+    if (t.volumeF != 0) {
+        glBindTexture(GL_TEXTURE_3D, t.volumeF);
+        const GLint filter = hardwareFilter ? GL_LINEAR : GL_NEAREST;
+        glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MIN_FILTER, filter);
+        glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MAG_FILTER, filter);
+        glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+        glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+        glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_WRAP_R, GL_CLAMP_TO_EDGE);
+    }
     set3d("uOriginMm", vol.geometry().originMm);
     setM3d("uIndexFromWorld", vol.indexFromWorldLinear());
     setM3d("uGradWorldFromIndex", glm::transpose(vol.indexFromWorldLinear()));
@@ -431,6 +517,9 @@ void GlRenderer::drawOnGpu(const RenderInputs& in, const RenderSettings& setting
                              m_gpuFeatures->maskTexture() != 0;
     const GLuint maskTex = gpuFeatures ? m_gpuFeatures->maskTexture() : t.mask;
     const GLuint gradTex = gpuFeatures ? m_gpuFeatures->gradientTexture() : t.gradient;
+    // The GPU-built gradient is integer; the snorm option applies to the uploaded one.
+    const GLuint gradSnormTex = gpuFeatures ? 0 : t.gradientSnorm;
+    set1i("uGradientSnorm", gradSnormTex != 0 ? 1 : 0);
     double gradEps = 1e-6 * static_cast<double>(vol.maxValue() - vol.minValue()) / sMin;
     if (gpuFeatures) {
         gradEps = static_cast<double>(m_gpuFeatures->epsilon());
@@ -440,10 +529,11 @@ void GlRenderer::drawOnGpu(const RenderInputs& in, const RenderSettings& setting
     set1f("uGradEps", static_cast<float>(gradEps));
     set1f("uGradScale", gpuFeatures ? m_gpuFeatures->gradientScale()
                                     : (f != nullptr ? f->gradientScale() : 0.0f));
-    set1i("uHasGradient", gradTex != 0 ? 1 : 0);
+    set1i("uHasGradient", gradTex != 0 || gradSnormTex != 0 ? 1 : 0);
     set1i("uHasMask", maskTex != 0 ? 1 : 0);
     set1i("uHasLabels", labelsUsable ? 1 : 0);
-    const int skipOn[2] = {t.skipContext != 0 ? 1 : 0, t.skipFocal != 0 ? 1 : 0};
+    const int skipOn[2] = {skipTex != 0 && skipKey.contextSkips ? 1 : 0,
+                           skipTex != 0 && skipKey.focalSkips ? 1 : 0};
     glUniform1iv(loc("uSkip"), 2, skipOn);
     set1i("uBrickSize", skipUsable ? in.bricks->brickSize() : 8);
     glUniform3i(loc("uBrickCounts"), bc.x, bc.y, bc.z);
@@ -458,6 +548,7 @@ void GlRenderer::drawOnGpu(const RenderInputs& in, const RenderSettings& setting
     set1f("uSilN", c.boundary.n);
     set1i("uSoftMask", c.boundary.softMask ? 1 : 0);
     set1f("uDmipKd", c.dmip.kd);
+    set1i("uDmipMagnitude", dmipMagnitude ? 1 : 0);
     set1f("uDmipLo", c.dmip.windowLoHu);
     set1f("uDmipHi", c.dmip.windowHiHu);
     set1f("uDmipOpacity", c.dmip.opacityScale);
@@ -520,10 +611,13 @@ void GlRenderer::drawOnGpu(const RenderInputs& in, const RenderSettings& setting
     bind(2, maskTex, t.dummyU);
     bind(3, gradTex, t.dummyI);
     bind(4, t.labels, t.dummyI);
-    bind(5, t.skipContext, t.dummyU);
-    bind(6, t.skipFocal, t.dummyU);
+    bind(5, skipTex, t.dummyU);
+    bind(6, skipTex, t.dummyU);
     bind(7, t.magnitude, t.dummyF);
+    bind(8, gradSnormTex, t.dummyF);
     glBindImageTexture(0, t.out, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA32F);
+    glBindImageTexture(1, t.depth, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_R32F);
+    set1i("uWriteDepth", image.hasDepth() ? 1 : 0);
     stats.setupMs = msSince(t0);
     const auto tTrace = std::chrono::steady_clock::now();
     glDispatchCompute(static_cast<GLuint>((rw + 7) / 8), static_cast<GLuint>((rh + 7) / 8), 1);
@@ -532,8 +626,23 @@ void GlRenderer::drawOnGpu(const RenderInputs& in, const RenderSettings& setting
     glBindTexture(GL_TEXTURE_2D, t.out);
     glPixelStorei(GL_PACK_ALIGNMENT, 4);
     glGetTexImage(GL_TEXTURE_2D, 0, GL_RGBA, GL_FLOAT, pixels.data());
+    std::vector<float> depth;
+    if (image.hasDepth()) {
+        depth.resize(static_cast<std::size_t>(rw) * static_cast<std::size_t>(rh));
+        glBindTexture(GL_TEXTURE_2D, t.depth);
+        glGetTexImage(GL_TEXTURE_2D, 0, GL_RED, GL_FLOAT, depth.data());
+    }
     checkGl("running the ray caster");
     stats.traceMs = msSince(tTrace);
+    if (image.hasDepth()) {
+        for (int y = 0; y < rh; ++y) {
+            for (int x = 0; x < rw; ++x) {
+                image.depthAt(region.x0 + x, region.y0 + y) =
+                    depth[static_cast<std::size_t>(y) * static_cast<std::size_t>(rw) +
+                          static_cast<std::size_t>(x)];
+            }
+        }
+    }
     for (int y = 0; y < rh; ++y) {
         for (int x = 0; x < rw; ++x) {
             const float* p = &pixels[(static_cast<std::size_t>(y) * static_cast<std::size_t>(rw) +

@@ -36,16 +36,16 @@ struct BoundaryPolicy {
     }
     bool pre(const Vec3<T>& p, T& m) const {
         if (soft) {
-            m = static_cast<T>(fk->features->maskAt(vec3(p)));
+            m = featureSoftMask(*fk, p);
             return m > T(0);
         }
-        return fk->features->maskNearest(vec3(p));
+        return featureMaskNearest(*fk, p);
     }
     T post(const Vec3<T>& p, Vec3<T>& g, bool& haveG) const {
         if (!silhouette) {
             return kn;
         }
-        g = Vec3<T>(fk->features->gradientAt(vec3(p)));
+        g = featureGradient(*fk, p);
         haveG = true;
         return silhouetteTerm(g, view, kn, ks, n, fk->gradEps);
     }

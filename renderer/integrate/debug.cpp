@@ -42,14 +42,16 @@ RgbaT<T> debugPixel(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, const 
             if (f == nullptr || (mag ? !f->hasMagnitude() : !f->hasMask())) {
                 return {};
             }
-            const double scale = mag && f->maxMagnitude() > 0.0f ? 1.0 / f->maxMagnitude() : 1.0;
+            const double maxMag = fk.reference != nullptr ? fk.reference->maxMagnitude()
+                                                          : static_cast<double>(f->maxMagnitude());
+            const double scale = mag && maxMag > 0.0 ? 1.0 / maxMag : 1.0;
             double best = 0.0;
             for (const Segment& s : segs) {
                 walkCells(
                     ray, s.t0, s.t1, nullptr, counters,
                     [&](const LatticeCell&, const Vec3<T>& p) {
-                        const double v = mag ? f->magnitudeAt(vec3(p)) * scale
-                                             : (f->maskNearest(vec3(p)) ? 1.0 : 0.0);
+                        const double v = mag ? static_cast<double>(featureMagnitude(fk, p)) * scale
+                                             : (featureMaskNearest(fk, p) ? 1.0 : 0.0);
                         best = std::fmax(best, v);
                         return best < 1.0;
                     },

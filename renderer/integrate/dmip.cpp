@@ -38,10 +38,10 @@ void integrateDmip(const FrameKernel<T, V>& fk, const RayKernel<T>& ray, const S
         return true;
     };
     auto cell = [&](const LatticeCell& c, const Vec3<T>& p) {
-        if (!feat.maskNearest(vec3(p))) {
+        if (!featureMaskNearest(fk, p)) {
             return true;
         }
-        return take(c, useMagnitude ? static_cast<T>(feat.magnitudeAt(vec3(p))) : fk.field(p));
+        return take(c, useMagnitude ? featureMagnitude(fk, p) : fk.field(p));
     };
     // Chunks test the mask and pass values <= L (weight 0 cannot beat best >= 0).
     auto chunkCell = [&](const LatticeCell& c, const Vec3<T>&, T f) { return take(c, f); };

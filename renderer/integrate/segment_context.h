@@ -21,6 +21,7 @@
 #include "renderer/core/volume.h"
 #include "renderer/features/brick_grid.h"
 #include "renderer/features/feature_volumes.h"
+#include "renderer/features/reference_features.h"
 #include "renderer/focal/segments.h"
 #include "renderer/sampling/chunk_sampler.h"
 #include "renderer/sampling/ray_lattice.h"
@@ -100,7 +101,10 @@ struct FrameKernel {
     VoxelSampler<V, T> field;
     const Volume* volume = nullptr;
     const FeatureVolumes* features = nullptr;  // parts as requiredFeatures() says, or null
-    const BrickGrid* bricks = nullptr;         // null: no skipping
+    // Reference mode only (T = double): the same parts in double, computed from the volume, which
+    // every feature read of the double path takes instead of `features` (featureGradient etc.).
+    const ReferenceFeatures* reference = nullptr;
+    const BrickGrid* bricks = nullptr;  // null: no skipping
     Classifier<T> context;
     Classifier<T> focal;
     // Per brick id: 0 where the context / focal classification can see the brick, else the
@@ -132,7 +136,8 @@ struct RayKernel {
     dvec3 invDIdx{0.0};        // 1 / dIdx per axis (0 where dIdx is 0): brick exit planes
 
     // The double path's position, rounded once to T: nearest-voxel decisions (mask, labels) read
-    // float(p) on both paths, so they agree; iso re-decides its sign near v (modes/iso.cpp).
+    // float(p) on both paths, so they agree; iso re-decides its sign near v (modes/iso.cpp). The
+    // reference mode's own mask (FrameKernel::reference) is read at the double p.
     Vec3<T> at(double t) const { return Vec3<T>(oIdxD + t * dIdxD); }
     dvec3 atD(double t) const { return oIdxD + t * dIdxD; }
     // Normalised depth delta in [0, 1] of METHOD §5 dmip.
@@ -492,12 +497,52 @@ inline Vec3<T> centralGradientWorld(const FrameKernel<T, V>& fk, const Vec3<T>& 
     return Vec3<T>(gw);
 }
 
+// The integrators' feature reads at index point p. Call only where fk.features has the part: the
+// reference features hold exactly the parts fk.features holds. On the reference path they read
+// the double features at the double p; otherwise the interactive parts at float(p).
+template <typename T, typename V>
+inline Vec3<T> featureGradient(const FrameKernel<T, V>& fk, const Vec3<T>& p) {
+    if constexpr (std::is_same_v<T, double>) {
+        if (fk.reference != nullptr) {
+            return fk.reference->gradientAt(p);
+        }
+    }
+    return Vec3<T>(fk.features->gradientAt(vec3(p)));
+}
+template <typename T, typename V>
+inline T featureMagnitude(const FrameKernel<T, V>& fk, const Vec3<T>& p) {
+    if constexpr (std::is_same_v<T, double>) {
+        if (fk.reference != nullptr) {
+            return fk.reference->magnitudeAt(p);
+        }
+    }
+    return static_cast<T>(fk.features->magnitudeAt(vec3(p)));
+}
+template <typename T, typename V>
+inline bool featureMaskNearest(const FrameKernel<T, V>& fk, const Vec3<T>& p) {
+    if constexpr (std::is_same_v<T, double>) {
+        if (fk.reference != nullptr) {
+            return fk.reference->maskNearest(p);
+        }
+    }
+    return fk.features->maskNearest(vec3(p));
+}
+template <typename T, typename V>
+inline T featureSoftMask(const FrameKernel<T, V>& fk, const Vec3<T>& p) {
+    if constexpr (std::is_same_v<T, double>) {
+        if (fk.reference != nullptr) {
+            return fk.reference->maskAt(p);
+        }
+    }
+    return static_cast<T>(fk.features->maskAt(vec3(p)));
+}
+
 // The world gradient the integrators shade with: the feature volume's trilinear gradient when it
 // was built, else central differences of f.
 template <typename T, typename V>
 inline Vec3<T> gradientWorld(const FrameKernel<T, V>& fk, const Vec3<T>& p) {
     if (fk.features != nullptr && fk.features->hasGradient()) {
-        return Vec3<T>(fk.features->gradientAt(vec3(p)));
+        return featureGradient(fk, p);
     }
     return centralGradientWorld(fk, p);
 }

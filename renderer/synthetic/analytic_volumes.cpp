@@ -25,7 +25,7 @@ VolumePtr evaluate(const VolumeGeometry& g, F&& f) {
         }
     }
     return Volume::fromFloat(g, std::move(voxels),
-                             VolumeInfo{"", "analytic", "value", {}, 0, 0, 0});
+                             VolumeInfo{"", "analytic", "value", {}, 0, 0, 0, {}});
 }
 
 }  // namespace

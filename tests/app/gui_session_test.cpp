@@ -116,6 +116,12 @@ TEST(GuiSession, ExportedSidecarRendersTheSameImageBitForBit) {
         EXPECT_EQ(p.session->program.rfind("focal ", 0), 0u);
         EXPECT_NE(p.session->volumeHash, 0u);
         EXPECT_EQ(p.positions, focal::io::PositionFrame::World);
+        // What was asked for (the View panel's default) and what drew the exported image.
+        ASSERT_TRUE(p.session->render.has_value());
+        EXPECT_EQ(p.session->render->backend, "auto");
+        EXPECT_TRUE(p.session->render->drawnBy.rfind("cpu", 0) == 0 ||
+                    p.session->render->drawnBy.rfind("gl (", 0) == 0)
+            << p.session->render->drawnBy;
         const std::string again = d + "/" + name + "-render.png";
         ASSERT_EQ(run(std::string(FOCAL_BINARY) + " render phantom:48x48x12 --preset " + sidecar +
                       " --out " + again + " --stats " + d + "/stats.json"),
@@ -449,6 +455,117 @@ TEST(GuiInput, XdotoolOrbitClickAndFocalDrag) {
     EXPECT_GT(moved.cx - off.cx, 25.0);
     EXPECT_LT(moved.cx - off.cx, 45.0);
     EXPECT_NEAR(moved.cy - off.cy, 0.0, 3.0);
+}
+
+// Pixels in `png` of the ruler overlay's colour (app/gui/imgui_helpers.h kRulerColour).
+long rulerPixels(const Png& png) {
+    long n = 0;
+    for (int y = 0; y < png.h; ++y) {
+        for (int x = 0; x < png.w; ++x) {
+            const unsigned char* p = png.at(x, y);
+            n += (p[0] > 60 && p[0] < 120 && p[1] > 225 && p[2] > 140 && p[2] < 200) ? 1 : 0;
+        }
+    }
+    return n;
+}
+
+// Two ruler-point steps on the axial view make a ruler: it is drawn, the exported sidecar lists
+// it with the world distance of its points, and loading that session brings it back unchanged.
+TEST(GuiSession, ARulerPlacedOnASliceIsDrawnAndExportedWithItsLengthInMm) {
+    focal::test::TempDir dir;
+    const std::string d = dir.path().string();
+    std::ofstream(dir / "r.focal") << "load phantom:48x48x12\n"
+                                      "slice axial 6\n"
+                                      "screenshot "
+                                   << d << "/before.png\n"
+                                   << "ruler-point axial 0.25 0.5\n"
+                                      "ruler-point axial 0.75 0.5\n"
+                                      "screenshot "
+                                   << d << "/after.png\n"
+                                   << "export " << d << "/r.png\n";
+    ASSERT_EQ(run(std::string("cd ") + d + " && xvfb-run -a -s \"-screen 0 1280x800x24\" " +
+                  FOCAL_BINARY + " phantom:16x16x4 --script r.focal > log.txt 2>&1"),
+              0)
+        << readText(d + "/log.txt");
+    EXPECT_GT(rulerPixels(readPng(d + "/after.png")), rulerPixels(readPng(d + "/before.png")) + 40);
+    const focal::io::Preset p = focal::io::loadPreset(d + "/r.session.json").preset;
+    ASSERT_TRUE(p.session.has_value());
+    ASSERT_EQ(p.session->measurements.size(), 1u);
+    const focal::io::SessionMeasurement& m = p.session->measurements[0];
+    EXPECT_EQ(m.name, "ruler 1");
+    // Half the axial image's width (24 columns along index x) at the phantom's x spacing, on one
+    // row of one slice.
+    const auto volume = focal::io::loadVolume("phantom:48x48x12");
+    EXPECT_NEAR(glm::distance(m.aMm, m.bMm), 24.0 * volume->spacingMm().x, 1e-9);
+    EXPECT_DOUBLE_EQ(m.aMm.y, m.bMm.y);
+    EXPECT_DOUBLE_EQ(m.aMm.z, m.bMm.z);
+    EXPECT_NE(readText(d + "/r.session.json").find("\"length_mm\""), std::string::npos);
+
+    // The session brings its ruler back into a new run; the next export lists it again.
+    std::ofstream(dir / "back.focal") << "load phantom:48x48x12\n"
+                                         "load-preset "
+                                      << d << "/r.session.json\n"
+                                      << "export " << d << "/back.png\n";
+    ASSERT_EQ(run(std::string("cd ") + d + " && xvfb-run -a -s \"-screen 0 1280x800x24\" " +
+                  FOCAL_BINARY + " phantom:16x16x4 --script back.focal > log2.txt 2>&1"),
+              0)
+        << readText(d + "/log2.txt");
+    const focal::io::Preset back = focal::io::loadPreset(d + "/back.session.json").preset;
+    ASSERT_TRUE(back.session.has_value());
+    EXPECT_EQ(back.session->measurements, p.session->measurements);
+}
+
+// Autosave end to end: edit, kill -9 once the autosave is written, restart, click Restore in the
+// recovery prompt: the exported session has the edits back, and a clean exit leaves no autosave.
+TEST(GuiAutosave, EditKillRestartRestore) {
+    if (run("command -v xdotool > /dev/null") != 0) {
+        GTEST_SKIP() << "xdotool is not installed (scripts/setup.sh installs it)";
+    }
+    focal::test::TempDir dir;
+    const std::string d = dir.path().string();
+    std::filesystem::create_directory(dir / "state");
+    std::ofstream(dir / "edit.focal") << "load phantom:16x16x4\n"
+                                         "set context.mode dmip\n"
+                                         "set camera.yaw 33\n"
+                                         "wait-for never\n";
+    // The first run is killed (SIGKILL: no exit code of its own) once its autosave exists.
+    const std::string first = std::string("cd ") + d + " && FOCAL_STATE_DIR=" + d +
+                              "/state xvfb-run -a -s \"-screen 0 1280x800x24\" sh -c '" +
+                              FOCAL_BINARY +
+                              " phantom:16x16x4 --script edit.focal > log1.txt 2>&1 & f=$!; "
+                              "for i in $(seq 1 600); do ls state/session-*.json > /dev/null "
+                              "2>&1 && break; sleep 0.1; done; kill -9 $f; wait $f; "
+                              "ls state/session-*.json > saved.txt'";
+    ASSERT_EQ(run(first), 0) << readText(d + "/log1.txt");
+    ASSERT_NE(readText(d + "/saved.txt").find("session-"), std::string::npos);
+    std::ofstream(dir / "restore.focal") << "screenshot prompt.png\n"
+                                            "wait-for clicked\n"
+                                            "frames 5\n"
+                                            "export after.png\n";
+    std::ofstream(dir / "drive.sh")
+        << "set -e\ncd " << d << "\n"
+        << "waitfile() { for i in $(seq 1 600); do [ -f \"$1\" ] && return 0; sleep 0.1; done; "
+           "echo \"timeout waiting for $1\"; return 1; }\n"
+           "centre() { awk -v k=\"$2\" '$1==\"widget\" && $2==k {printf \"%d %d\", $3+$5/2, "
+           "$4+$6/2}' \"$1\"; }\n"
+           "waitfile prompt.png.layout.txt\n"
+           "set -- $(centre prompt.png.layout.txt recovery-restore)\n"
+           "xdotool mousemove $1 $2; sleep 0.2; xdotool click 1; sleep 0.5; touch clicked\n";
+    const std::string second = std::string("cd ") + d + " && FOCAL_STATE_DIR=" + d +
+                               "/state xvfb-run -a -s \"-screen 0 1280x800x24\" sh -c '" +
+                               FOCAL_BINARY +
+                               " phantom:16x16x4 --script restore.focal > log2.txt 2>&1 & f=$!; "
+                               "sh drive.sh > drive.txt 2>&1; d=$?; wait $f; r=$?; "
+                               "[ $d -eq 0 ] && exit $r; exit 9'";
+    ASSERT_EQ(run(second), 0) << readText(d + "/log2.txt") << readText(d + "/drive.txt");
+    EXPECT_NE(readText(d + "/prompt.png.layout.txt").find("widget recovery-restore"),
+              std::string::npos);
+    const focal::io::Preset restored = focal::io::loadPreset(d + "/after.session.json").preset;
+    EXPECT_EQ(restored.settings.context.mode, focal::ContextMode::Dmip);
+    // Yaw 33 deg: the eye left the default anterior view (-y) towards +x.
+    const focal::dvec3 dir3 = restored.camera.eyeMm - restored.camera.targetMm;
+    EXPECT_NEAR(std::atan2(dir3.x, -dir3.y) * 180.0 / 3.14159265358979323846, 33.0, 1e-6);
+    EXPECT_TRUE(std::filesystem::is_empty(dir / "state")) << "a clean exit leaves no autosave";
 }
 
 }  // namespace

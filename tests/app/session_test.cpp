@@ -593,5 +593,41 @@ TEST(SessionLabels, LoadingASessionLoadsItsLabelsAsTheDataPanelDoes) {
     EXPECT_FALSE(f.labelRequest.has_value());
 }
 
+TEST(SessionRender, ASidecarRecordsTheBackendAskedAndWhatDrewTheFrame) {
+    AppState state = phantomState();
+    state.ui.renderBackend = RenderBackend::Gl;
+    io::Preset p = sessionPreset(state, 64, 48, vec3(0.0f));
+    p.session->render = sessionRender(state.ui.renderBackend, "gl", "llvmpipe, Mesa 22.3.6");
+    test::TempDir dir;
+    const std::filesystem::path sidecar = dir / "shot.session.json";
+    io::savePreset(sidecar, p);
+    const std::string text = readText(sidecar);
+    EXPECT_NE(text.find("\"drawn_by\": \"gl (llvmpipe, Mesa 22.3.6)\""), std::string::npos) << text;
+    const io::PresetLoad loaded = io::loadPreset(sidecar);
+    EXPECT_TRUE(loaded.warnings.empty()) << loaded.warnings.front();
+    ASSERT_TRUE(loaded.preset.session && loaded.preset.session->render) << text;
+    EXPECT_EQ(loaded.preset.session->render->backend, "gl");
+    EXPECT_EQ(loaded.preset.session->render->drawnBy, "gl (llvmpipe, Mesa 22.3.6)");
+}
+
+TEST(SessionRender, TheCpuFrameIsRecordedWithoutAGlRenderer) {
+    const io::SessionInfo::Render r =
+        sessionRender(RenderBackend::Auto, "cpu (llvmpipe is a software rasteriser)", "");
+    EXPECT_EQ(r.backend, "auto");
+    EXPECT_EQ(r.drawnBy, "cpu (llvmpipe is a software rasteriser)");
+}
+
+TEST(SessionRender, ASidecarWithoutTheRecordStillLoads) {
+    const io::Preset p = sessionPreset(phantomState(), 64, 48, vec3(0.0f));
+    test::TempDir dir;
+    const std::filesystem::path sidecar = dir / "old.session.json";
+    io::savePreset(sidecar, p);
+    EXPECT_EQ(readText(sidecar).find("drawn_by"), std::string::npos);
+    const io::PresetLoad loaded = io::loadPreset(sidecar);
+    EXPECT_TRUE(loaded.warnings.empty()) << loaded.warnings.front();
+    ASSERT_TRUE(loaded.preset.session.has_value());
+    EXPECT_FALSE(loaded.preset.session->render.has_value());
+}
+
 }  // namespace
 }  // namespace focal::app

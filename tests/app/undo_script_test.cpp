@@ -152,5 +152,22 @@ TEST(SettingKeys, WindowAndCameraKeys) {
     EXPECT_NE(unknown.find("window.width"), std::string::npos);
 }
 
+TEST(SettingKeys, UnknownKeySuggestsTheNearestKey) {
+    AppState s;
+    const std::string typo = applySetting(s, "camera.projecton", "orthographic");
+    EXPECT_NE(typo.find("unknown setting `camera.projecton`, did you mean camera.projection?"),
+              std::string::npos)
+        << typo;
+    EXPECT_FALSE(s.orbit.pose().orthographic);
+    EXPECT_EQ(applySetting(s, "no.such", "1").find("did you mean"), std::string::npos);
+}
+
+TEST(SettingKeys, EveryKnownKeyIsAccepted) {
+    for (const std::string& key : settingKeys()) {
+        AppState s;
+        EXPECT_EQ(applySetting(s, key, "x").find("unknown setting"), std::string::npos) << key;
+    }
+}
+
 }  // namespace
 }  // namespace focal::app

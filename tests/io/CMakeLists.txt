@@ -10,6 +10,9 @@ focal_add_gtest(io_tests unit 300
     hostile_inputs_test.cpp
     image_io_test.cpp
     preset_io_test.cpp
+    preset_upgrade_test.cpp
+    reader_messages_test.cpp
+    preset_tau_mode_test.cpp
     LIBS focal_io ${ITK_LIBRARIES})
 target_include_directories(io_tests SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})
 if(FOCAL_SANITIZE)
@@ -25,6 +28,18 @@ if(TARGET focal)
     add_test(NAME cli.info_phantom COMMAND focal info phantom:32x32x8)
     set_tests_properties(cli.info_phantom PROPERTIES LABELS unit TIMEOUT 60
         PASS_REGULAR_EXPRESSION "dims: +32 x 32 x 8 .*percentiles: .*histogram .*load time: ")
+    # --verbose is accepted by `info`; without reader warnings (the phantom) no reader line and no
+    # stderr text at all.
+    add_test(NAME cli.info_verbose_phantom_quiet COMMAND sh -c
+        "\"$1\" info phantom:32x32x8 --verbose 2>&1 >/dev/null | grep -q . && exit 1; \"$1\" info phantom:32x32x8 --verbose | grep -q '^reader:' && exit 1; exit 0"
+        sh $<TARGET_FILE:focal>)
+    set_tests_properties(cli.info_verbose_phantom_quiet PROPERTIES LABELS unit TIMEOUT 60)
+    # `focal features --tau auto` names the noise estimate and the tau it gave.
+    add_test(NAME cli.features_tau_auto COMMAND sh -c
+        "d=$(mktemp -d) && \"$1\" features phantom:64x64x16 --out \"$d\" --tau auto; r=$?; rm -rf \"$d\"; exit $r"
+        sh $<TARGET_FILE:focal>)
+    set_tests_properties(cli.features_tau_auto PROPERTIES LABELS unit TIMEOUT 120
+        PASS_REGULAR_EXPRESSION "noise: sigma_n [0-9.]+ HU, operator gain [0-9.]+ /mm: tau = 4 x ")
     add_test(NAME cli.info_missing_file COMMAND focal info /nonexistent/volume.nrrd)
     set_tests_properties(cli.info_missing_file PROPERTIES LABELS unit TIMEOUT 60 WILL_FAIL TRUE)
     add_test(NAME cli.info_missing_file_message COMMAND focal info /nonexistent/volume.nrrd)

@@ -188,6 +188,16 @@ std::string errorOf(const std::string& text, const std::vector<std::string>& ove
     return "";
 }
 
+// The full message of parsing a transfer function file `text` as t.json, or "".
+std::string parseErrorOfTf(const std::string& text) {
+    try {
+        parseTransferFunction(text, "t.json");
+    } catch (const IoError& e) {
+        return e.what();
+    }
+    return "";
+}
+
 TEST(PresetIo, RoundTripEveryField) {
     const Preset p = everyFieldChanged();
     const std::string text = presetToJson(p);
@@ -242,8 +252,67 @@ TEST(PresetIo, UnknownKeysAreWarnedWithTheirPath) {
         "w.json");
     ASSERT_EQ(l.warnings.size(), 3u);
     EXPECT_EQ(l.warnings[0], "w.json: unknown key colour (ignored)");
-    EXPECT_EQ(l.warnings[1], "w.json: unknown key context.boundry (ignored)");
-    EXPECT_EQ(l.warnings[2], "w.json: unknown key context.tf.points[0].alfa (ignored)");
+    EXPECT_EQ(l.warnings[1],
+              "w.json: unknown key context.boundry (ignored), did you mean context.boundary?");
+    EXPECT_EQ(l.warnings[2],
+              "w.json: unknown key context.tf.points[0].alfa (ignored), did you mean "
+              "context.tf.points[0].alpha?");
+}
+
+TEST(PresetIo, UnknownKeySuggestsTheNearestValidNameAtItsLevel) {
+    const PresetLoad l =
+        parsePreset(R"({"version": 1, "context": {"boundry": {"ks": 2}}})", "w.json");
+    ASSERT_EQ(l.warnings.size(), 1u);
+    EXPECT_EQ(l.warnings[0],
+              "w.json: unknown key context.boundry (ignored), did you mean context.boundary?");
+}
+
+TEST(PresetIo, FarOffUnknownKeyHasNoSuggestion) {
+    const PresetLoad l =
+        parsePreset(R"({"version": 1, "context": {"brightness": 2}, "xyz": 1})", "w.json");
+    ASSERT_EQ(l.warnings.size(), 2u);
+    EXPECT_EQ(l.warnings[0], "w.json: unknown key xyz (ignored)");  // the top level is read first
+    EXPECT_EQ(l.warnings[1], "w.json: unknown key context.brightness (ignored)");
+}
+
+TEST(PresetIo, NestedUnknownKeySuggestsItsFullPath) {
+    const PresetLoad l = parsePreset(
+        R"({"version": 1, "focal": {"shape": {"kind": "sphere", "centre_m": [0, 0, 0]}},
+            "context": {"boundary": {"sotf_mask": true}}})",
+        "w.json");
+    ASSERT_EQ(l.warnings.size(), 2u);  // context is read before focal
+    EXPECT_EQ(l.warnings[0],
+              "w.json: unknown key context.boundary.sotf_mask (ignored), did you "
+              "mean context.boundary.soft_mask?");
+    EXPECT_EQ(l.warnings[1],
+              "w.json: unknown key focal.shape.centre_m (ignored), did you mean "
+              "focal.shape.centre_mm?");
+}
+
+TEST(PresetIo, SetOfAnUnknownKeyIsAnErrorWithTheSuggestion) {
+    EXPECT_EQ(errorOf(R"({"version": 1})", {"context.boundary.sk=1"}),
+              "--set context.boundary.sk=1: unknown key context.boundary.sk, did you mean "
+              "context.boundary.ks?");
+    // Under a mistyped parent the parent is what is unknown.
+    EXPECT_EQ(errorOf(R"({"version": 1})", {"context.boundry.ks=1"}),
+              "--set context.boundry.ks=1: unknown key context.boundry, did you mean "
+              "context.boundary?");
+    EXPECT_EQ(errorOf(R"({"version": 1})", {"context.brightness=1"}),
+              "--set context.brightness=1: unknown key context.brightness");
+}
+
+TEST(PresetIo, FutureVersionIsAnErrorNamingFileAndVersion) {
+    try {
+        parsePreset(R"({"version": 2, "name": "new"})", "new.json");
+        FAIL() << "a version-2 file parsed";
+    } catch (const IoError& e) {
+        EXPECT_STREQ(e.what(),
+                     "new.json: version: 2 is newer than this build reads (up to 1); "
+                     "open it with a newer focal");
+    }
+    EXPECT_NE(std::string(parseErrorOfTf(R"({"version": 7, "transfer_function": {}})"))
+                  .find("t.json: version: 7 is newer than this build reads"),
+              std::string::npos);
 }
 
 TEST(PresetIo, WrongTypesAreRefusedNamingTheField) {
@@ -319,11 +388,12 @@ TEST(PresetIo, OutOfRangeValuesAreRefusedNamingTheField) {
 }
 
 TEST(PresetIo, VersionMismatchIsRefused) {
-    EXPECT_EQ(errorOf(R"({"name": "x"})"), "version: missing (expected 1)");
-    EXPECT_EQ(errorOf(R"({"version": 2})"),
-              "version: expected 1 (the schema this build reads), got 2");
+    EXPECT_EQ(errorOf(R"({"name": "x"})"), "version: missing (expected an integer from 1 to 1)");
+    EXPECT_EQ(errorOf(R"({"version": 0})"), "version: expected an integer from 1 to 1, got 0");
     EXPECT_EQ(errorOf(R"({"version": "1"})"),
-              R"(version: expected 1 (the schema this build reads), got "1")");
+              R"(version: expected an integer from 1 to 1, got "1")");
+    EXPECT_EQ(errorOf(R"({"version": 1})", {"version=3"}),
+              "version: expected 1 (the schema this build reads), got 3");
     EXPECT_NE(errorOf("{\"version\": 1,").find("malformed JSON"), std::string::npos);
     EXPECT_EQ(errorOf("[1, 2]"), "(top level): expected a JSON object, got [1,2]");
     EXPECT_THROW(loadPreset("/nonexistent/focal/p.json"), IoError);
@@ -340,7 +410,8 @@ TEST(PresetIo, OverridesSetFieldsByPath) {
     EXPECT_EQ(l.preset.camera.eyeMm, dvec3(1.0, 2.0, 3.0));
     EXPECT_EQ(l.preset.contextTf.name, "ct-bone");
     EXPECT_EQ(errorOf(R"({"version": 1})", {"context.boundary.kx=1"}),
-              "--set context.boundary.kx=1: unknown key context.boundary.kx");
+              "--set context.boundary.kx=1: unknown key context.boundary.kx, did you mean "
+              "context.boundary.kn?");
     EXPECT_EQ(errorOf(R"({"version": 1})", {"context.boundary.ks=abc"}),
               R"(context.boundary.ks: expected a number in [0, 100], got "abc")");
     EXPECT_NE(errorOf(R"({"version": 1})", {"novalue"}).find("expected key=value"),
@@ -551,7 +622,8 @@ TEST(PresetIo, SessionLabelVolumeFieldsAreRefusedNamingTheField) {
     EXPECT_EQ(set.preset.session->labels->source, SessionLabels::Source::File);
     EXPECT_EQ(set.preset.session->labels->path, "/l.nrrd");
     EXPECT_EQ(errorOf(with(R"({"source": "none"})"), {"session.label_volume.sorce=file"}),
-              "--set session.label_volume.sorce=file: unknown key session.label_volume.sorce");
+              "--set session.label_volume.sorce=file: unknown key session.label_volume.sorce, did "
+              "you mean session.label_volume.source?");
 }
 
 TEST(PresetIo, FeatureFieldsAreValidatedByPath) {
@@ -608,7 +680,11 @@ TEST(PresetIo, WorldPositionsAreUsedAsWritten) {
     p.positions = PositionFrame::VolumeCentre;
     EXPECT_EQ(resolveCamera(p, *v, 1.0).eyeMm, p.camera.eyeMm + v->centreWorld());
     EXPECT_EQ(resolveFocalShape(p, *v)->pose().centreMm, pose.centreMm + v->centreWorld());
-    p.session = SessionInfo{"focal", v->contentHash() ^ 1u, {4, 4, 4}, dvec3(1.0), std::nullopt};
+    p.session = SessionInfo{};
+    p.session->program = "focal";
+    p.session->volumeHash = v->contentHash() ^ 1u;
+    p.session->volumeDims = {4, 4, 4};
+    p.session->volumeSpacingMm = dvec3(1.0);
     EXPECT_NE(checkSessionVolume(p, *v).find("session.volume_hash"), std::string::npos);
     p.session->volumeHash = v->contentHash();
     EXPECT_EQ(checkSessionVolume(p, *v), "");

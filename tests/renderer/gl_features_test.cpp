@@ -89,6 +89,24 @@ TEST(GlFeatures, PhantomMatchesTheCpuFeatures) {
     expectAgreement(gpu, ph.ct, sobel, "sobel");
 }
 
+TEST(GlFeatures, AutoTauIsTheCpuNoiseEstimatesTau) {
+    FOCAL_REQUIRE_GL();
+    const auto ph =
+        synthetic::makeAbdominalPhantom(synthetic::phantomOptionsForDims(ivec3(64, 64, 32)));
+    gl::GlFeatureBuilder gpu(*ctx);
+    FeatureSettings s;
+    s.sigmaMm = 1.0;
+    s.tauMode = TauMode::Auto;
+    expectAgreement(gpu, ph.ct, s, "auto tau");
+    const auto cpu = FeatureVolumes::build(ph.ct, s, FeatureRequest{true, true});
+    EXPECT_GT(gpu.noiseSigma(), 0.0f);
+    EXPECT_EQ(gpu.noiseSigma(), cpu->maskPart()->noiseSigma);
+    EXPECT_GT(gpu.tauAbsolute(), 0.0f);
+    s.hysteresis = true;
+    expectAgreement(gpu, ph.ct, s, "auto tau with hysteresis");
+    EXPECT_LT(gpu.tauLowAbsolute(), gpu.tauAbsolute());
+}
+
 TEST(GlFeatures, ATauChangeDoesNotRecomputeTheGradient) {
     FOCAL_REQUIRE_GL();
     const auto ph =

@@ -4,10 +4,12 @@
 // outside the shape's rim, rim pixels over 4/255 counted and <= 0.5 % of the covered pixels.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
+#include <stdexcept>
 #include <string>
 
 #include "renderer/core/camera.h"
@@ -291,6 +293,98 @@ TEST_F(GlParity, SkippingOnEqualsOffBitForBit) {
     }
 }
 
+// The skip rule as GlRenderer documents it, on the host: boundary and dvr see a brick with a
+// finite range the TF does not map to zero (boundary: and a mask voxel), dmip one with a mask voxel
+// and a range above the window's L; the focal dvr mode by its own TF.
+std::vector<std::uint8_t> hostSkipTables(const BrickGrid& g, const RenderSettings& s,
+                                         const TransferFunction& ctxTf,
+                                         const TransferFunction& focTf) {
+    const TfLut ctx(ctxTf), foc(focTf);
+    std::vector<std::uint8_t> c(static_cast<std::size_t>(g.brickCount()));
+    std::vector<std::uint8_t> f(c.size());
+    for (int id = 0; id < g.brickCount(); ++id) {
+        const BrickInfo& b = g.brick(id);
+        const bool finite = b.minValue <= b.maxValue;
+        const bool visible =
+            s.context.mode == ContextMode::Dmip
+                ? b.anyMask && (!b.allFinite || b.maxValue > s.context.dmip.windowLoHu)
+                : finite && !ctx.transparentOver(b.minValue, b.maxValue) &&
+                      (s.context.mode != ContextMode::Boundary || !g.hasMask() || b.anyMask);
+        c[static_cast<std::size_t>(id)] = visible ? 1 : 0;
+        f[static_cast<std::size_t>(id)] =
+            finite && !foc.transparentOver(b.minValue, b.maxValue) ? 1 : 0;
+    }
+    const std::vector<std::uint8_t> dc = brickSkipDistances(g, c);
+    const std::vector<std::uint8_t> df = brickSkipDistances(g, f);
+    std::vector<std::uint8_t> out(2 * c.size());
+    for (std::size_t i = 0; i < c.size(); ++i) {
+        out[2 * i] = dc[i];
+        out[2 * i + 1] = df[i];
+    }
+    return out;
+}
+
+TEST_F(GlParity, GpuSkipTablesEqualTheHostRuleAndDistances) {
+    FOCAL_REQUIRE_GL();
+    gl::GlSkipTables tables(*ctx);
+    const BrickGrid& g = scene->bricks;
+    ASSERT_FALSE(g.empty());
+    // A narrow focal TF, so that many bricks are invisible to it and distances reach beyond 1.
+    TransferFunction narrow = scene->focalTf;
+    narrow.points = {
+        {1000.0f, vec3(1.0f), 0.0f}, {1100.0f, vec3(1.0f), 0.5f}, {1200.0f, vec3(1.0f), 0.0f}};
+    narrow.objects.clear();
+    int distinctDistances = 0;
+    for (ContextMode m : {ContextMode::Boundary, ContextMode::Dvr, ContextMode::Dmip}) {
+        RenderSettings s;
+        s.context.mode = m;
+        s.focal.mode = FocalMode::Dvr;
+        tables.update(gl::skipTablesKey(g, s, scene->contextTf, narrow, true));
+        const std::vector<std::uint8_t> gpu = tables.readBack();
+        const std::vector<std::uint8_t> host = hostSkipTables(g, s, scene->contextTf, narrow);
+        ASSERT_EQ(gpu.size(), host.size()) << toString(m);
+        EXPECT_TRUE(gpu == host) << toString(m);
+        std::vector<bool> seen(256, false);
+        for (std::uint8_t d : host) {
+            seen[d] = true;
+        }
+        distinctDistances = std::max(distinctDistances,
+                                     static_cast<int>(std::count(seen.begin(), seen.end(), true)));
+    }
+    EXPECT_GE(distinctDistances, 3) << "the scene must exercise distances beyond 0 and 1";
+}
+
+TEST_F(GlParity, SkipTablesAreRebuiltOnlyWhenWhatTheyReadChanges) {
+    FOCAL_REQUIRE_GL();
+    gl::GlRenderer gpu(*ctx);
+    RenderSettings s;
+    s.context.mode = ContextMode::Dvr;
+    s.sampling.stepMm = 0.8f;
+    const FocalShape shape = shapeOf(ShapeKind::Sphere, *scene->volume);
+    RenderInputs in = scene->inputs();
+    in.focalShape = &shape;
+    Image img(32, 32);
+    FrameStats st;
+    gpu.render(in, s, PixelRegion::whole(), img, st);
+    const int first = gpu.skipTables().builds();
+    EXPECT_EQ(first, 1);
+    Camera moved = scene->camera;
+    moved.eyeMm += dvec3(5.0, 0.0, 0.0);
+    in.camera = &moved;
+    FocalShape shifted = shape;
+    Pose pose = shifted.pose();
+    pose.centreMm += dvec3(3.0, 0.0, 0.0);
+    shifted.setPose(pose);
+    in.focalShape = &shifted;
+    gpu.render(in, s, PixelRegion::whole(), img, st);
+    EXPECT_EQ(gpu.skipTables().builds(), first) << "a camera or focal move rebuilt the tables";
+    TransferFunction edited = scene->contextTf;
+    edited.points.front().alpha = 0.5f;  // opaque from the lowest value: every brick visible
+    in.contextTf = &edited;
+    gpu.render(in, s, PixelRegion::whole(), img, st);
+    EXPECT_EQ(gpu.skipTables().builds(), first + 1) << "a TF edit did not rebuild the tables";
+}
+
 TEST_F(GlParity, GpuFeaturesGiveTheCpuFeaturesImage) {
     FOCAL_REQUIRE_GL();
     gl::GlRenderer gpu(*ctx);
@@ -349,6 +443,65 @@ TEST_F(GlParity, DebugViewsDepthGradientAndMask) {
     }
 }
 
+TEST_F(GlParity, DmipOfGradientMagnitudeIsDrawnOnTheGpu) {
+    FOCAL_REQUIRE_GL();
+    gl::GlRenderer gpu(*ctx);
+    FeatureSettings fs;
+    fs.contourSource = ContourSource::GradientMagnitude;
+    const FeatureVolumesPtr features =
+        FeatureVolumes::build(scene->volume, fs, FeatureRequest{true, true});
+    ASSERT_TRUE(features->hasMagnitude());
+    const BrickGrid bricks = BrickGrid::build(*scene->volume, features.get());
+    RenderSettings s;
+    s.context.mode = ContextMode::Dmip;
+    s.context.dmip.windowLoHu = 20.0f;  // |g| in HU/mm
+    s.context.dmip.windowHiHu = 300.0f;
+    RenderInputs in = scene->inputs();
+    in.features = features.get();
+    in.bricks = &bricks;
+    expectWithinTolerance(renderBoth(gpu, in, s, 40), "dmip of |g|");
+    // Skipping judges dmip-of-|g| bricks by the mask only, so it still changes no pixel.
+    RenderSettings off = s;
+    off.skip.bricks = false;
+    Image a(48, 48), b(48, 48);
+    FrameStats st;
+    gpu.render(in, s, PixelRegion::whole(), a, st);
+    gpu.render(in, off, PixelRegion::whole(), b, st);
+    EXPECT_TRUE(bitIdentical(a, b));
+}
+
+TEST_F(GlParity, DepthChannelIsTheCpuFirstHit) {
+    FOCAL_REQUIRE_GL();
+    gl::GlRenderer gpu(*ctx);
+    const FocalShape shape = shapeOf(ShapeKind::Sphere, *scene->volume);
+    for (ContextMode m : {ContextMode::Dvr, ContextMode::Iso}) {
+        RenderSettings s;
+        s.context.mode = m;
+        RenderInputs in = scene->inputs();
+        in.focalShape = &shape;
+        Image a(40, 40, true), b(40, 40, true);
+        FrameStats st;
+        CpuRenderer cpu;
+        cpu.render(in, s, a, st);
+        gpu.render(in, s, PixelRegion::whole(), b, st);
+        ASSERT_EQ(gpu.lastBackend(), "gl");
+        int hits = 0, disagree = 0;
+        for (int y = 0; y < 40; ++y) {
+            for (int x = 0; x < 40; ++x) {
+                const float da = a.depthAt(x, y), db = b.depthAt(x, y);
+                if (std::isinf(da) != std::isinf(db)) {
+                    ++disagree;  // a ray whose transmittance crosses 0.5 at one cell's rounding
+                } else if (!std::isinf(da)) {
+                    ++hits;
+                    EXPECT_NEAR(da, db, 1e-3f) << toString(m) << " at " << x << "," << y;
+                }
+            }
+        }
+        EXPECT_GT(hits, 100) << toString(m);
+        EXPECT_LE(disagree, 8) << toString(m);  // 0.5 % of the pixels
+    }
+}
+
 TEST_F(GlParity, UnsupportedSettingsFallBackToTheCpuImage) {
     FOCAL_REQUIRE_GL();
     gl::GlRenderer gpu(*ctx);
@@ -362,6 +515,84 @@ TEST_F(GlParity, UnsupportedSettingsFallBackToTheCpuImage) {
     gpu.render(in, s, PixelRegion::whole(), b, st);
     EXPECT_NE(gpu.lastBackend().find("cpu (fall-back: debug view samples"), std::string::npos)
         << gpu.lastBackend();
+    EXPECT_TRUE(bitIdentical(a, b));
+}
+
+TEST_F(GlParity, Float32VolumeIsExactAndTheOtherFormatsStayWithinTolerance) {
+    FOCAL_REQUIRE_GL();
+    gl::GlRenderer gpu(*ctx);
+    RenderSettings s;
+    s.context.mode = ContextMode::Boundary;
+    s.context.shading = true;
+    const FocalShape shape = shapeOf(ShapeKind::Sphere, *scene->volume);
+    RenderInputs in = scene->inputs();
+    in.focalShape = &shape;
+    Image exact(24, 24);
+    FrameStats st;
+    gpu.render(in, s, PixelRegion::whole(), exact, st);
+    ASSERT_EQ(gpu.lastBackend(), "gl");
+    gl::GlRendererOptions o;
+    o.volume = gl::GlVolumeFormat::Float32;
+    gpu.setOptions(o);
+    Image img(24, 24);
+    gpu.render(in, s, PixelRegion::whole(), img, st);
+    EXPECT_TRUE(bitIdentical(exact, img)) << "R32F holds every int16 exactly";
+    for (int variant = 0; variant < 3; ++variant) {
+        gl::GlRendererOptions v;
+        v.volume = variant == 0 ? gl::GlVolumeFormat::Snorm16 : gl::GlVolumeFormat::Int16;
+        v.gradient = variant == 1 ? gl::GlGradientFormat::Snorm16 : gl::GlGradientFormat::Int16;
+        v.hardwareFilter = variant == 2;
+        gpu.setOptions(v);
+        const Parity p = renderBoth(gpu, in, s, 24);
+        expectWithinTolerance(p, "variant " + std::to_string(variant));
+    }
+    EXPECT_THROW(gl::parseGlVolumeFormat("r16"), std::invalid_argument);
+    EXPECT_EQ(gl::parseGlGradientFormat("snorm16"), gl::GlGradientFormat::Snorm16);
+}
+
+TEST_F(GlParity, VolumeOverTheMemoryBudgetFallsBackWithTheNumbers) {
+    FOCAL_REQUIRE_GL();
+    gl::GlRenderer gpu(*ctx);
+    RenderSettings s;
+    s.context.mode = ContextMode::Dvr;
+    const RenderInputs in = scene->inputs();
+    const std::uint64_t need = gl::GlRenderer::textureBytes(in);
+    ASSERT_GT(need, 1u << 20);
+    gpu.setMemoryBudgetBytes(need - 1);
+    Image a(48, 48), b(48, 48);
+    FrameStats st;
+    CpuRenderer cpu;
+    cpu.render(in, s, a, st);
+    gpu.render(in, s, PixelRegion::whole(), b, st);
+    EXPECT_NE(gpu.lastBackend().find("of GPU textures, over the budget of"), std::string::npos)
+        << gpu.lastBackend();
+    EXPECT_NE(gpu.lastBackend().find("64x64x32 needs"), std::string::npos) << gpu.lastBackend();
+    EXPECT_TRUE(bitIdentical(a, b));
+    gpu.setMemoryBudgetBytes(need);
+    gpu.render(in, s, PixelRegion::whole(), b, st);
+    EXPECT_EQ(gpu.lastBackend(), "gl");
+}
+
+TEST_F(GlParity, LostContextFallsBackForGoodAndSaysSo) {
+    FOCAL_REQUIRE_GL();
+    gl::GlRenderer gpu(*ctx);
+    RenderSettings s;
+    s.context.mode = ContextMode::Dvr;
+    const RenderInputs in = scene->inputs();
+    Image a(48, 48), b(48, 48);
+    FrameStats st;
+    CpuRenderer cpu;
+    cpu.render(in, s, a, st);
+    ::setenv("FOCAL_GL_FAIL", "lost", 1);
+    gpu.render(in, s, PixelRegion::whole(), b, st);
+    ::unsetenv("FOCAL_GL_FAIL");
+    EXPECT_TRUE(gpu.contextLost());
+    EXPECT_NE(gpu.lastBackend().find("cpu (fall-back: the GL context was lost"), std::string::npos)
+        << gpu.lastBackend();
+    EXPECT_TRUE(bitIdentical(a, b));
+    // The loss stays: the next frame is the fall-back's too.
+    gpu.render(in, s, PixelRegion::whole(), b, st);
+    EXPECT_TRUE(gpu.contextLost());
     EXPECT_TRUE(bitIdentical(a, b));
 }
 

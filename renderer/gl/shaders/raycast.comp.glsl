@@ -6,9 +6,12 @@
 
 layout(local_size_x = 8, local_size_y = 8) in;
 layout(rgba32f, binding = 0) uniform writeonly image2D uOut;
+// The first hit's t in mm (RayRecord::firstHitT, +inf where none) when the image has depth.
+layout(r32f, binding = 1) uniform writeonly image2D uDepthOut;
+uniform int uWriteDepth;
 
 layout(binding = 0) uniform isampler3D uVolumeI;  // int16 voxels (R16I, exact)
-layout(binding = 1) uniform sampler3D uVolumeF;   // float voxels (R32F, exact)
+layout(binding = 1) uniform sampler3D uVolumeF;   // float voxels (R32F), or R16_SNORM (option)
 layout(binding = 2) uniform usampler3D uMask;     // boundary mask (R8UI)
 layout(binding = 3) uniform isampler3D uGradient; // world gradient / scale (RGB16I)
 layout(binding = 4) uniform isampler3D uLabels;   // label volume (R16I)
@@ -17,6 +20,7 @@ layout(binding = 4) uniform isampler3D uLabels;   // label volume (R16I)
 layout(binding = 5) uniform usampler3D uSkipContext;
 layout(binding = 6) uniform usampler3D uSkipFocal;
 layout(binding = 7) uniform sampler3D uMagnitude;  // |g| (R32F), for the |g| debug view only
+layout(binding = 8) uniform sampler3D uGradientF;  // the gradient as RGBA16_SNORM (option)
 
 // Transfer functions (classify/transfer_function.cpp TransferFunction::evaluate): per region a
 // header, its control points and its interval objects; label objects resolved per label.
@@ -46,6 +50,9 @@ uniform double uNearMm;
 // Volume geometry (METHOD §0).
 uniform ivec3 uDims;
 uniform int uFloatVoxels;
+uniform float uVolumeScale;   // 1, or 32767 for an R16_SNORM volume
+uniform int uHardwareFilter;  // trilinear by the texture unit (GlRendererOptions)
+uniform int uGradientSnorm;   // the gradient from uGradientF (RGBA16_SNORM)
 uniform dvec3 uOriginMm;
 uniform dmat3 uIndexFromWorld;      // A^-1
 uniform dmat3 uGradWorldFromIndex;  // A^-T (central differences)
@@ -83,7 +90,7 @@ uniform float uDmipHi;
 uniform float uDmipOpacity;
 uniform vec3 uDmipColourLo;
 uniform vec3 uDmipColourHi;
-uniform int uDmipMagnitude;
+uniform int uDmipMagnitude;  // dmip of |g| (features.contour_source: gradient)
 uniform int uFocalOn;
 uniform int uFocalMode;
 uniform int uFocalShading;
@@ -130,7 +137,8 @@ float pixelJitter(uint x, uint y) {
 
 // --- core/trilinear.h, on the voxel textures ---
 float voxel(ivec3 i) {
-    return uFloatVoxels != 0 ? texelFetch(uVolumeF, i, 0).r : float(texelFetch(uVolumeI, i, 0).r);
+    return uFloatVoxels != 0 ? texelFetch(uVolumeF, i, 0).r * uVolumeScale
+                             : float(texelFetch(uVolumeI, i, 0).r);
 }
 void corners(vec3 p, out ivec3 i0, out ivec3 i1, out vec3 f) {
     for (int a = 0; a < 3; ++a) {
@@ -162,6 +170,11 @@ vec3 mixP3(vec3 a, vec3 b, float t) {
     return MIX(MIX(c00, c10, f.y), MIX(c01, c11, f.y), f.z)
 
 float sampleValue(vec3 p) {
+    if (uHardwareFilter != 0) {
+        // GlRendererOptions::hardwareFilter: the texture unit's lerps at texel centres.
+        vec3 c = clamp(p, vec3(0.0), vec3(uDims - 1));
+        return texture(uVolumeF, (c + 0.5) / vec3(uDims)).r * uVolumeScale;
+    }
     ivec3 i0, i1;
     vec3 f;
     corners(p, i0, i1, f);
@@ -169,7 +182,7 @@ float sampleValue(vec3 p) {
 }
 // The double path's f (VoxelSampler<V, double>), for iso's decisions near v.
 double voxelD(ivec3 i) {
-    return uFloatVoxels != 0 ? double(texelFetch(uVolumeF, i, 0).r)
+    return uFloatVoxels != 0 ? double(texelFetch(uVolumeF, i, 0).r * uVolumeScale)
                              : double(texelFetch(uVolumeI, i, 0).r);
 }
 double mixD(double a, double b, double t) {
@@ -206,6 +219,11 @@ ivec3 nearestVoxel(vec3 p) {
 }
 bool hardMask(vec3 p) { return texelFetch(uMask, nearestVoxel(p), 0).r != 0u; }
 vec3 gradVoxel(ivec3 i) {
+    if (uGradientSnorm != 0) {
+        precise vec3 q = texelFetch(uGradientF, i, 0).xyz * 32767.0;
+        precise vec3 g = q * uGradScale;
+        return g;
+    }
     precise vec3 g = vec3(texelFetch(uGradient, i, 0).xyz) * uGradScale;
     return g;
 }
@@ -502,7 +520,7 @@ uint skipDistance(int region, vec3 p) {
         int last = uBrickCounts[a] - 1;
         b[a] = !(c >= 0.0) ? 0 : (c >= float(last) ? last : int(c));
     }
-    return region == 0 ? texelFetch(uSkipContext, b, 0).r : texelFetch(uSkipFocal, b, 0).r;
+    return region == 0 ? texelFetch(uSkipContext, b, 0).r : texelFetch(uSkipFocal, b, 0).g;
 }
 // The first cell whose midpoint lies at or after the ray leaves bricks [b - r, b + r].
 int cellAfterCube(vec3 p, int r) {
@@ -630,7 +648,7 @@ void dmipSegment(double a, double b, float factor) {
         if (!hardMask(p)) {
             continue;
         }
-        float f = sampleValue(p);
+        float f = uDmipMagnitude != 0 ? sampleMagnitude(p) : sampleValue(p);
         precise float wRaw = (f - uDmipLo) * invWidth;
         float w = !(wRaw >= 0.0) ? 0.0 : (wRaw > 1.0 ? 1.0 : wRaw);
         double dd = gDepthOffset + mid * gDepthRate;
@@ -1003,6 +1021,9 @@ void main() {
         }
         vec4 outDebug = grey >= 0.0 ? vec4(vec3(clamp(grey, 0.0, 1.0)), 1.0) : vec4(0.0);
         imageStore(uOut, local, outDebug);
+        if (uWriteDepth != 0) {
+            imageStore(uDepthOut, local, vec4(float(gFirstHit)));
+        }
         return;
     }
     // AccumulatorT::result: 0 <= C <= 1 - T.
@@ -1010,4 +1031,7 @@ void main() {
     float alphaOut = 1.0 - t;
     vec3 c = clamp(gColour, vec3(0.0), vec3(alphaOut));
     imageStore(uOut, local, vec4(c, alphaOut));
+    if (uWriteDepth != 0) {
+        imageStore(uDepthOut, local, vec4(float(gFirstHit)));
+    }
 }

@@ -57,11 +57,17 @@ if(FOCAL_BUILD_GL)
     # GL backend against the CPU renderer, headless through EGL (llvmpipe here; label gl).
     focal_add_gtest(gl_tests gl 600 renderer/gl_parity_test.cpp LIBS focal_renderer focal_renderer_gl)
     focal_add_gtest(gl_feature_tests gl 600 renderer/gl_features_test.cpp LIBS focal_io focal_renderer focal_renderer_gl)
+    if(FOCAL_SANITIZE)
+        # The sanitizer pass on 24 of the liver CT's 119 slices (the whole CT took 93 s of it).
+        target_compile_definitions(gl_feature_tests PRIVATE FOCAL_GL_FEATURES_SLAB=24)
+    endif()
     focal_add_gtest(render_service_gl_tests gl 300 app/render_service_gl_test.cpp LIBS focal_app_core focal_renderer_gl)
     # `focal render --backend gl` with GL made to fail: the message, and the CPU's image bit for bit.
     add_test(NAME gl_cli_forced_failure_falls_back COMMAND sh -c "d=$(mktemp -d) && $<TARGET_FILE:focal> render phantom:48x48x24 --preset ${PROJECT_SOURCE_DIR}/presets/liver-dvr.json --size 40x40 --backend cpu --float $d/cpu.pfm --stats $d/cpu.json && FOCAL_GL_FAIL=context $<TARGET_FILE:focal> render phantom:48x48x24 --preset ${PROJECT_SOURCE_DIR}/presets/liver-dvr.json --size 40x40 --backend gl --float $d/gl.pfm --stats $d/gl.json 2>$d/err && grep -q 'FOCAL_GL_FAIL=context; rendering on the CPU' $d/err && cmp $d/cpu.pfm $d/gl.pfm && grep -q '\"backend\": \"cpu\"' $d/gl.json && rm -rf $d")
     add_test(NAME gl_cli_backend_gl_reports_gl COMMAND sh -c "d=$(mktemp -d) && $<TARGET_FILE:focal> render phantom:48x48x24 --preset ${PROJECT_SOURCE_DIR}/presets/liver-dvr.json --size 40x40 --backend gl --stats $d/gl.json && grep -q '\"backend\": \"gl\"' $d/gl.json && grep -q '\"gl_renderer\": \"[^\"]' $d/gl.json && rm -rf $d")
-    set_tests_properties(gl_cli_forced_failure_falls_back gl_cli_backend_gl_reports_gl PROPERTIES LABELS gl TIMEOUT 300)
+    # `focal render --backend gl` builds the features on the GPU for a mode that reads the gradient.
+    add_test(NAME gl_cli_gpu_features_reported COMMAND sh -c "d=$(mktemp -d) && $<TARGET_FILE:focal> render phantom:48x48x24 --preset ${PROJECT_SOURCE_DIR}/presets/liver-boundary.json --size 32x32 --backend gl --stats $d/gl.json && grep -q '\"gpu_features\": {\"gradient_ms\": [0-9]' $d/gl.json && grep -q '\"backend\": \"gl\"' $d/gl.json && rm -rf $d")
+    set_tests_properties(gl_cli_forced_failure_falls_back gl_cli_backend_gl_reports_gl gl_cli_gpu_features_reported PROPERTIES LABELS gl TIMEOUT 300)
 endif()
 add_subdirectory(io)
 if(FOCAL_BUILD_BENCH)

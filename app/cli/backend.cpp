@@ -6,6 +6,7 @@
 
 #include "renderer/cpu/cpu_renderer.h"
 #ifdef FOCAL_HAVE_GL
+#include "renderer/gl/gl_features.h"
 #include "renderer/gl/gl_renderer.h"
 #endif
 
@@ -63,6 +64,43 @@ ChosenRenderer chooseRenderer(const std::string& choice, const GlTextureWords& t
 #endif
     }
     out.renderer = std::make_unique<CpuRenderer>();
+    return out;
+}
+
+GpuFeatureTimes useGpuFeatures(ChosenRenderer& chosen, const Volume& volume,
+                               const FeatureSettings& features, const RenderSettings& settings) {
+    GpuFeatureTimes out;
+    if (!chosen.gl) {
+        return out;
+    }
+#ifdef FOCAL_HAVE_GL
+    if (!requiredFeatures(settings).gradient) {
+        out.note = "the mode reads no gradient: the CPU's features";
+        return out;
+    }
+    const std::string why = gl::GlFeatureBuilder::unsupported(volume, features);
+    if (!why.empty()) {
+        out.note = why;
+        return out;
+    }
+    auto& renderer = static_cast<gl::GlRenderer&>(*chosen.renderer);
+    try {
+        auto builder = std::make_shared<gl::GlFeatureBuilder>(
+            *static_cast<gl::GlContext*>(chosen.glContext.get()));
+        builder->build(volume, features);
+        renderer.setGpuFeatures(builder.get());
+        chosen.glFeatures = builder;
+        out.used = true;
+        out.gradientMs = builder->gradientMs();
+        out.maskMs = builder->maskMs();
+    } catch (const gl::GlError& e) {
+        out.note = std::string("GPU features: ") + e.what() + "; the CPU's features";
+    }
+#else
+    (void)volume;
+    (void)features;
+    (void)settings;
+#endif
     return out;
 }
 

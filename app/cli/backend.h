@@ -10,8 +10,17 @@
 
 namespace focal::cli {
 
+// The METHOD §2 features built on the GPU for a GL frame (useGpuFeatures): what the passes took.
+struct GpuFeatureTimes {
+    bool used = false;
+    double gradientMs = 0.0;  // smoothing, gradient, |g| and the int16 gradient
+    double maskMs = 0.0;      // tau, NMS and hysteresis: what a tau change costs
+    std::string note;         // why the CPU's features were used, when GL drew without them
+};
+
 struct ChosenRenderer {
-    std::shared_ptr<void> glContext;  // keeps the GL context alive (null on the CPU)
+    std::shared_ptr<void> glContext;   // keeps the GL context alive (null on the CPU)
+    std::shared_ptr<void> glFeatures;  // the GPU feature builder of useGpuFeatures, if any
     std::unique_ptr<Renderer> renderer;
     bool gl = false;
     std::string glDescription;  // GL_RENDERER, GL_VENDOR, GL_VERSION when GL was tried and made
@@ -30,5 +39,12 @@ struct GlTextureWords {
 // choice: "auto" (GL only on hardware), "gl" (GL, software rasterisers included) or "cpu".
 // Throws std::invalid_argument for another word (in `choice` or `textures`).
 ChosenRenderer chooseRenderer(const std::string& choice, const GlTextureWords& textures = {});
+
+// When `chosen` draws on GL: builds the features of `settings` on the GPU and makes the renderer
+// read them (a frame then needs no CPU gradient or mask upload). Only for modes that read the
+// gradient: the shader shades with a bound gradient, which a mode without one must not see (as
+// the workbench's render service). A GL failure leaves the CPU's features in use, said in `note`.
+GpuFeatureTimes useGpuFeatures(ChosenRenderer& chosen, const Volume& volume,
+                               const FeatureSettings& features, const RenderSettings& settings);
 
 }  // namespace focal::cli

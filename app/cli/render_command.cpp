@@ -110,11 +110,14 @@ int runRender(const RenderOptions& given) {
     const double featuresMs = scene.featuresMs();
     const double bricksMs = scene.bricksMs();
 
-    const ChosenRenderer chosen = chooseRenderer(
+    ChosenRenderer chosen = chooseRenderer(
         o.backend, GlTextureWords{o.glVolumeFormat, o.glGradientFormat, o.glHardwareFilter});
     if (!chosen.note.empty() && o.backend != "cpu") {
         std::fprintf(stderr, "focal: %s\n", chosen.note.c_str());
     }
+    // The frame reads the GPU's features where GL draws them (bit-identical to the CPU's, METHOD
+    // §2, tested in gl_features_test); their timings are reported beside the CPU's.
+    const GpuFeatureTimes gpuFeatures = useGpuFeatures(chosen, *volume, p.features, s);
     Image image(width, height);
     FrameStats stats;
     std::vector<double> frameMs;
@@ -164,6 +167,12 @@ int runRender(const RenderOptions& given) {
     js << "  \"trace_ms\": " << jsonNumber(stats.traceMs) << ",\n";
     js << "  \"load_ms\": " << jsonNumber(loadMs) << ",\n";
     js << "  \"features_ms\": " << jsonNumber(featuresMs) << ",\n";
+    if (gpuFeatures.used) {
+        js << "  \"gpu_features\": {\"gradient_ms\": " << jsonNumber(gpuFeatures.gradientMs)
+           << ", \"mask_ms\": " << jsonNumber(gpuFeatures.maskMs) << "},\n";
+    } else if (chosen.gl) {
+        js << "  \"gpu_features\": " << jsonString("not used: " + gpuFeatures.note) << ",\n";
+    }
     js << "  \"bricks_ms\": " << jsonNumber(bricksMs) << ",\n";
     js << "  \"rays_cast\": " << c.raysCast << ",\n";
     js << "  \"samples\": " << c.cellsSampled << ",\n";

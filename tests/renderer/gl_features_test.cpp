@@ -68,6 +68,21 @@ void expectAgreement(gl::GlFeatureBuilder& gpu, const VolumePtr& v, const Featur
         gpu.maskMs());
 }
 
+// The `slices` middle slices of an int16 volume, in the same world frame.
+[[maybe_unused]] VolumePtr middleSlab(const Volume& v, int slices) {
+    const ivec3 n = v.dims();
+    const int z0 = std::max(0, (n.z - slices) / 2);
+    const int nz = std::min(slices, n.z);
+    VolumeGeometry g = v.geometry();
+    g.dims = ivec3(n.x, n.y, nz);
+    g.originMm = v.worldFromIndex(dvec3(0.0, 0.0, z0));
+    const std::size_t plane = static_cast<std::size_t>(n.x) * static_cast<std::size_t>(n.y);
+    const auto src = v.int16Voxels();
+    std::vector<std::int16_t> out(src.begin() + static_cast<std::ptrdiff_t>(plane * z0),
+                                  src.begin() + static_cast<std::ptrdiff_t>(plane * (z0 + nz)));
+    return Volume::fromInt16(g, std::move(out), v.info());
+}
+
 TEST(GlFeatures, PhantomMatchesTheCpuFeatures) {
     FOCAL_REQUIRE_GL();
     const auto ph =
@@ -133,7 +148,12 @@ TEST(GlFeatures, ATauChangeDoesNotRecomputeTheGradient) {
 TEST(GlFeatures, LiverCtMatchesTheCpuFeatures) {
     FOCAL_REQUIRE_DATA(data);
     FOCAL_REQUIRE_GL();
-    const VolumePtr v = io::loadVolume((data / "liver_ct_3dircadb1_17").string());
+    VolumePtr v = io::loadVolume((data / "liver_ct_3dircadb1_17").string());
+#ifdef FOCAL_GL_FEATURES_SLAB
+    // The sanitizer pass looks for memory errors, which a slab of the CT reaches on the same
+    // paths: the whole CT took 93 s of that pass on 2 cores (Release tests it whole).
+    v = middleSlab(*v, FOCAL_GL_FEATURES_SLAB);
+#endif
     gl::GlFeatureBuilder gpu(*ctx);
     FeatureSettings s;
     s.sigmaMm = 1.0;

@@ -220,7 +220,7 @@ TEST(Autosave, RestoreRendersTheSamePictureBitForBit) {
     scene.settings.context.mode = ContextMode::Boundary;
     scene.settings.context.shading = true;
     scene.features.sigmaMm = 0.7;
-    scene.contextTf = tfPresetSoftTissue();
+    scene.contextTf = tfPresetContrastVessels();
     scene.focalTf = tfPresetBone();
     Pose pose = scene.focal.pose();
     pose.centreMm += dvec3(2.3, -1.1, 0.7);
